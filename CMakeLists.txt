@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.16)
+project(liggghts-mr CXX)
+
+# liggghts-mr: LIGGGHTS 3.8 with the mr/ styles of this project registered.
+# By default it builds against Debian's LIGGGHTS (packages liggghts,
+# libliggghts-dev); point LIGGGHTS_INCLUDE_DIR / LIGGGHTS_LIBRARY at your own
+# build of LIGGGHTS-PUBLIC 3.8 to use that instead.
+
+set(LIGGGHTS_INCLUDE_DIR "/usr/include/liggghts" CACHE PATH "LIGGGHTS headers (lammps.h, fix.h, ...)")
+set(LIGGGHTS_LIBRARY "" CACHE FILEPATH "LIGGGHTS library (libliggghts.so); empty: search the system")
+option(MR_BUILD_TESTS "Build the C++ unit tests of the physics kernels (needs GoogleTest)" ON)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 11)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(MPI REQUIRED COMPONENTS CXX)
+
+if(NOT EXISTS "${LIGGGHTS_INCLUDE_DIR}/lammps.h")
+  message(FATAL_ERROR "lammps.h not found in LIGGGHTS_INCLUDE_DIR=${LIGGGHTS_INCLUDE_DIR}; "
+                      "install libliggghts-dev or set -DLIGGGHTS_INCLUDE_DIR=...")
+endif()
+if(NOT LIGGGHTS_LIBRARY)
+  find_library(LIGGGHTS_LIBRARY_FOUND NAMES liggghts REQUIRED)
+  set(LIGGGHTS_LIB "${LIGGGHTS_LIBRARY_FOUND}")
+else()
+  set(LIGGGHTS_LIB "${LIGGGHTS_LIBRARY}")
+endif()
+message(STATUS "LIGGGHTS headers: ${LIGGGHTS_INCLUDE_DIR}")
+message(STATUS "LIGGGHTS library: ${LIGGGHTS_LIB}")
+
+# LIGGGHTS' headers include VTK's where its VTK dumps are declared; the styles
+# here do not, so VTK is only needed if you add a style that does.
+find_package(VTK QUIET COMPONENTS CommonCore)
+if(VTK_FOUND)
+  message(STATUS "VTK ${VTK_VERSION} found")
+endif()
+
+# The physics kernels: no LIGGGHTS dependency.
+add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp)
+target_include_directories(mr_kernels PUBLIC src_plugin)
+set_target_properties(mr_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(liggghts-mr
+  src_plugin/main.cpp
+  src_plugin/mr_register.cpp
+  src_plugin/mr_args.cpp
+  src_plugin/fix_mr_magnetize.cpp
+  src_plugin/fix_mr_faxen.cpp
+  src_plugin/pair_mr_dipole.cpp)
+target_include_directories(liggghts-mr PRIVATE src_plugin ${LIGGGHTS_INCLUDE_DIR})
+target_link_libraries(liggghts-mr PRIVATE mr_kernels ${LIGGGHTS_LIB} MPI::MPI_CXX)
+target_compile_options(liggghts-mr PRIVATE -Wall -Wextra -Wno-unused-parameter)
+install(TARGETS liggghts-mr RUNTIME DESTINATION bin)
+
+if(MR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  add_executable(mr_kernel_tests tests/cpp/test_kernels.cpp)
+  target_link_libraries(mr_kernel_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
+  enable_testing()
+  add_test(NAME mr_kernel_tests COMMAND mr_kernel_tests)
+endif()

@@ -1,0 +1,208 @@
+#include "fix_mr_faxen.h"
+
+#include <cstring>
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "modify.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+const char *const STYLE = "Fix mr/faxen";
+const int RESTART_VERSION = 1;
+const char *const VLO[3] = {"vlo (x)", "vlo (y)", "vlo (z)"};
+const char *const VHI[3] = {"vhi (x)", "vhi (y)", "vhi (z)"};
+}
+
+FixMRFaxen::FixMRFaxen(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), vort_(0.5), explicit_(false), viscosity_set_(false),
+      couette_set_(false)
+{
+  int iarg = 3;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "viscosity") == 0) {
+      eta_.parse(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      viscosity_set_ = true;
+      iarg += 2;
+    } else if (strcmp(kw, "couette") == 0) {
+      // couette zlo Z0 zhi Z1 vlo Vx Vy Vz vhi Vx Vy Vz
+      static const char *const sub[4] = {"zlo", "zhi", "vlo", "vhi"};
+      static const int nval[4] = {1, 1, 3, 3};
+      int at = iarg + 1;
+      for (int s = 0; s < 4; ++s) {
+        if (at >= narg || strcmp(arg[at], sub[s]) != 0)
+          MR_FAIL(lmp, "%s: keyword 'couette' expects 'zlo Z0 zhi Z1 vlo Vx Vy Vz vhi Vx Vy Vz', "
+                  "'%s' missing or out of order", STYLE, sub[s]);
+        if (at + nval[s] >= narg)
+          MR_FAIL(lmp, "%s: keyword 'couette' sub-keyword '%s' is missing its value(s)", STYLE,
+                  sub[s]);
+        if (s == 0) zlo_.parse(lmp, STYLE, "zlo", arg[at + 1]);
+        if (s == 1) zhi_.parse(lmp, STYLE, "zhi", arg[at + 1]);
+        for (int k = 0; k < 3 && s >= 2; ++k) {
+          if (s == 2) vlo_[k].parse(lmp, STYLE, VLO[k], arg[at + 1 + k]);
+          else vhi_[k].parse(lmp, STYLE, VHI[k], arg[at + 1 + k]);
+        }
+        at += 1 + nval[s];
+      }
+      couette_set_ = true;
+      iarg = at;
+    } else if (strcmp(kw, "vorticity") == 0) {
+      const char *v = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(v, "half") == 0) vort_ = 0.5;
+      else if (strcmp(v, "paper") == 0) vort_ = 1.0;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'vorticity' (half, paper)", STYLE, v);
+      iarg += 2;
+    } else if (strcmp(kw, "scheme") == 0) {
+      const char *v = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(v, "exponential") == 0) explicit_ = false;
+      else if (strcmp(v, "explicit") == 0) explicit_ = true;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'scheme' (exponential, explicit)",
+                   STYLE, v);
+      iarg += 2;
+    } else {
+      MR_FAIL(lmp, "%s: unknown keyword '%s'", STYLE, kw);
+    }
+  }
+  if (!viscosity_set_) MR_FAIL(lmp, "%s: keyword 'viscosity' is required", STYLE);
+  if (!couette_set_) MR_FAIL(lmp, "%s: keyword 'couette' is required", STYLE);
+  if (!eta_.is_variable() && !(eta_.value(lmp) > 0.0))
+    MR_FAIL(lmp, "%s: viscosity must be > 0, got %s", STYLE, eta_.text());
+  if (!zlo_.is_variable() && !zhi_.is_variable() && !(zlo_.value(lmp) < zhi_.value(lmp)))
+    MR_FAIL(lmp, "%s: couette needs zlo < zhi, got zlo %g zhi %g", STYLE, zlo_.value(lmp),
+            zhi_.value(lmp));
+
+  vector_flag = 1;
+  size_vector = 6;
+  global_freq = 1;
+  extvector = 1;
+  restart_global = 1;
+  for (int k = 0; k < 6; ++k) total_[k] = 0.0;
+}
+
+int FixMRFaxen::setmask()
+{
+  return POST_FORCE;
+}
+
+void FixMRFaxen::init()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    MR_FAIL(lmp, "%s requires per-atom radius, rmass, omega and torque "
+            "(atom_style sphere or granular)", STYLE);
+  eta_.init(lmp, STYLE, "viscosity");
+  zlo_.init(lmp, STYLE, "zlo");
+  zhi_.init(lmp, STYLE, "zhi");
+  for (int k = 0; k < 3; ++k) {
+    vlo_[k].init(lmp, STYLE, VLO[k]);
+    vhi_[k].init(lmp, STYLE, VHI[k]);
+  }
+
+  // The exponential scheme folds the forces already on a particle into the
+  // step; forces added by later post_force fixes are not folded in.
+  bool after = false;
+  for (int ifix = 0; ifix < modify->nfix; ++ifix) {
+    Fix *f = modify->fix[ifix];
+    if (f == this) { after = true; continue; }
+    if (after && !explicit_ && (modify->fmask[ifix] & POST_FORCE) && comm->me == 0 &&
+        strncmp(f->style, "property/", 9) != 0) {
+      char msg[512];
+      snprintf(msg, sizeof(msg),
+               "%s %s is followed by post_force fix %s (%s): define mr/faxen after all fixes "
+               "that add forces, or its exponential scheme will not include their forces",
+               STYLE, id, f->id, f->style);
+      error->warning(FLERR, msg);
+    }
+  }
+}
+
+void FixMRFaxen::flow(MR::CouetteFlow &c, double &eta)
+{
+  eta = eta_.value(lmp);
+  c.zlo = zlo_.value(lmp);
+  c.zhi = zhi_.value(lmp);
+  for (int k = 0; k < 3; ++k) {
+    c.vlo[k] = vlo_[k].value(lmp);
+    c.vhi[k] = vhi_[k].value(lmp);
+  }
+  c.vort = vort_;
+  if (!(eta > 0.0)) MR_FAIL(lmp, "%s: viscosity must be > 0, got %g", STYLE, eta);
+  if (!(c.zlo < c.zhi))
+    MR_FAIL(lmp, "%s: couette needs zlo < zhi, got zlo %g zhi %g", STYLE, c.zlo, c.zhi);
+  if (c.vlo[2] != 0.0 || c.vhi[2] != 0.0)
+    MR_FAIL(lmp, "%s: couette wall velocities must have z-component 0 (squeeze flow is not "
+            "modelled), got vlo z %g vhi z %g", STYLE, c.vlo[2], c.vhi[2]);
+}
+
+void FixMRFaxen::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+void FixMRFaxen::post_force(int)
+{
+  MR::CouetteFlow c;
+  double eta;
+  flow(c, eta);
+  double wf[3];
+  c.omega(wf);
+
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  double **omega = atom->omega, **torque = atom->torque;
+  const double *radius = atom->radius, *rmass = atom->rmass;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double dt = update->dt;
+
+  double sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int i = 0; i < nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    const double R = radius[i], m = rmass[i];
+    double vf[3], F[3], T[3];
+    c.velocity(x[i][2], vf);
+    MR::faxen_drag(m, MR::stokes_drag_coeff(eta, R), v[i], vf, f[i], dt, explicit_, F);
+    MR::faxen_drag(0.4 * m * R * R, MR::rotational_drag_coeff(eta, R), omega[i], wf, torque[i],
+                   dt, explicit_, T);
+    for (int k = 0; k < 3; ++k) {
+      f[i][k] += F[k];
+      torque[i][k] += T[k];
+      sum[k] += F[k];
+      sum[3 + k] += T[k];
+    }
+  }
+  MPI_Allreduce(sum, total_, 6, MPI_DOUBLE, MPI_SUM, world);
+}
+
+double FixMRFaxen::compute_vector(int n)
+{
+  return (n >= 0 && n < 6) ? total_[n] : 0.0;
+}
+
+void FixMRFaxen::write_restart(FILE *fp)
+{
+  double list[3] = {(double)RESTART_VERSION, vort_, explicit_ ? 1.0 : 0.0};
+  if (comm->me == 0) {
+    int size = 3 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 3, fp);
+  }
+}
+
+void FixMRFaxen::restart(char *buf)
+{
+  const double *list = (const double *)buf;
+  if ((int)list[0] != RESTART_VERSION) return;
+  if ((list[1] != vort_ || (list[2] != 0.0) != explicit_) && comm->me == 0) {
+    char msg[512];
+    snprintf(msg, sizeof(msg),
+             "%s %s: the restart file was written with vorticity %s, scheme %s; this input sets "
+             "vorticity %s, scheme %s",
+             STYLE, id, list[1] == 1.0 ? "paper" : "half", list[2] != 0.0 ? "explicit" : "exponential",
+             vort_ == 1.0 ? "paper" : "half", explicit_ ? "explicit" : "exponential");
+    error->warning(FLERR, msg);
+  }
+}

@@ -1,0 +1,43 @@
+/* liggghts-mr: fix mr/faxen -- Faxen drag force and torque of the carrier fluid
+   in an imposed plane Couette flow. Doc: doc/fix_mr_faxen.md */
+
+#ifdef FIX_CLASS
+
+FixStyle(mr/faxen,FixMRFaxen)
+
+#else
+
+#ifndef LMP_FIX_MR_FAXEN_H
+#define LMP_FIX_MR_FAXEN_H
+
+#include "fix.h"
+#include "mr_args.h"
+#include "mr_faxen.h"
+
+namespace LAMMPS_NS {
+
+class FixMRFaxen : public Fix {
+ public:
+  FixMRFaxen(class LAMMPS *, int, char **);
+  int setmask();
+  void init();
+  void setup(int);
+  void post_force(int);
+  double compute_vector(int);
+  void write_restart(FILE *);
+  void restart(char *);
+
+ private:
+  MR::ScalarArg eta_, zlo_, zhi_, vlo_[3], vhi_[3];
+  double vort_;          // 1/2 (Faxen) or 1 (the paper)
+  bool explicit_;        // plain explicit drag instead of the exponential scheme
+  bool viscosity_set_, couette_set_;
+  double total_[6];      // drag force and torque on the group, this step
+
+  void flow(MR::CouetteFlow &c, double &eta);
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
+#endif

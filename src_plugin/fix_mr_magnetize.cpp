@@ -1,0 +1,401 @@
+#include "fix_mr_magnetize.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_property_atom.h"
+#include "force.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neigh_request.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include "mr_dipole.h"
+#include "pair_mr_dipole.h"
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+const char *const FixMRMagnetize::MOMENT_PROPERTY = "mr_moment";
+
+namespace {
+const char *const STYLE = "Fix mr/magnetize";
+const int RESTART_VERSION = 1;
+}
+
+FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
+    : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
+      max_iter_(50), relax_(0.5), have_moments_(false), fix_moment_(0), list_(0), pair_(0),
+      last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
+{
+  if (narg < 7 || strcmp(arg[3], "field") != 0)
+    MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]'", STYLE);
+  static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
+  for (int k = 0; k < 3; ++k) Harg_[k].parse(lmp, STYLE, comp[k], arg[4 + k]);
+
+  bool model_set = false;
+  int iarg = 7;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "model") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "three_domain") == 0) {
+        curve_ = MR::MagnetizationCurve::three_domain();
+        iarg += 2;
+      } else if (strcmp(m, "linear") == 0) {
+        const double chi = MR::parse_number(lmp, STYLE, "model linear",
+                                            MR::value_of(lmp, STYLE, narg, arg, iarg, 2));
+        if (!(chi >= 0.0)) MR_FAIL(lmp, "%s: model linear needs chi >= 0, got %g", STYLE, chi);
+        curve_ = MR::MagnetizationCurve::linear(chi);
+        iarg += 3;
+      } else if (strcmp(m, "saturated") == 0) {
+        const double Ms = MR::parse_number(lmp, STYLE, "model saturated",
+                                           MR::value_of(lmp, STYLE, narg, arg, iarg, 2));
+        if (!(Ms > 0.0)) MR_FAIL(lmp, "%s: model saturated needs Ms > 0, got %g", STYLE, Ms);
+        curve_ = MR::MagnetizationCurve::saturated(Ms);
+        iarg += 3;
+      } else {
+        MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'model' (three_domain, linear, saturated)",
+                STYLE, m);
+      }
+      model_set = true;
+    } else if (strcmp(kw, "mode") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "external") == 0) mode_ = MODE_EXTERNAL;
+      else if (strcmp(m, "local") == 0) mode_ = MODE_LOCAL;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'mode' (external, local)", STYLE, m);
+      iarg += 2;
+    } else if (strcmp(kw, "demag") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "none") == 0) demag_ = false;
+      else if (strcmp(m, "sphere") == 0) demag_ = true;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'demag' (none, sphere)", STYLE, m);
+      iarg += 2;
+    } else if (strcmp(kw, "tolerance") == 0) {
+      tolerance_ = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (!(tolerance_ > 0.0)) MR_FAIL(lmp, "%s: tolerance must be > 0, got %g", STYLE, tolerance_);
+      iarg += 2;
+    } else if (strcmp(kw, "max_iter") == 0) {
+      max_iter_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (max_iter_ < 1) MR_FAIL(lmp, "%s: max_iter must be >= 1, got %d", STYLE, max_iter_);
+      iarg += 2;
+    } else if (strcmp(kw, "relax") == 0) {
+      relax_ = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (!(relax_ > 0.0 && relax_ <= 1.0))
+        MR_FAIL(lmp, "%s: relax must be in (0,1], got %g", STYLE, relax_);
+      iarg += 2;
+    } else {
+      MR_FAIL(lmp, "%s: unknown keyword '%s'", STYLE, kw);
+    }
+  }
+  (void)model_set;  // three_domain (the paper's curve) is the documented default
+
+  vector_flag = 1;
+  size_vector = 6;
+  global_freq = 1;
+  extvector = 0;
+  peratom_flag = 1;
+  size_peratom_cols = 3;
+  peratom_freq = 1;
+  restart_global = 1;
+  for (int k = 0; k < 3; ++k) H_[k] = Hlast_[k] = 0.0;
+}
+
+FixMRMagnetize::~FixMRMagnetize() {}
+
+int FixMRMagnetize::setmask()
+{
+  return PRE_FORCE | MIN_PRE_FORCE;
+}
+
+void FixMRMagnetize::post_create()
+{
+  // Moments live in a fix property/atom: LIGGGHTS then grows, migrates,
+  // forward-communicates and restarts them. All mr/magnetize fixes share it.
+  fix_moment_ = static_cast<FixPropertyAtom *>(
+      modify->find_fix_property(MOMENT_PROPERTY, "property/atom", "vector", 3, 0, style, false));
+  if (!fix_moment_) {
+    const char *fixarg[11] = {MOMENT_PROPERTY, "all", "property/atom", MOMENT_PROPERTY, "vector",
+                              "yes", "yes", "no", "0.", "0.", "0."};
+    fix_moment_ = modify->add_fix_property_atom(11, const_cast<char **>(fixarg), style);
+  }
+}
+
+void FixMRMagnetize::init()
+{
+  if (!atom->radius_flag)
+    MR_FAIL(lmp, "%s requires per-atom radius (atom_style sphere or granular)", STYLE);
+  static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
+  for (int k = 0; k < 3; ++k) Harg_[k].init(lmp, STYLE, comp[k]);
+
+  fix_moment_ = static_cast<FixPropertyAtom *>(
+      modify->find_fix_property(MOMENT_PROPERTY, "property/atom", "vector", 3, 0, style));
+  check_group_overlap();
+
+  pair_ = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
+  if (mode_ == MODE_LOCAL) {
+    if (!pair_)
+      MR_FAIL(lmp, "%s: mode local needs pair_style mr/dipole (its cutoff bounds the local field)",
+              STYLE);
+    const int irequest = neighbor->request((void *)this);
+    neighbor->requests[irequest]->pair = 0;
+    neighbor->requests[irequest]->fix = 1;
+    neighbor->requests[irequest]->half = 0;
+    neighbor->requests[irequest]->full = 1;
+  }
+  have_moments_ = false;
+}
+
+void FixMRMagnetize::check_group_overlap()
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int ifix = 0; ifix < modify->nfix; ++ifix) {
+    Fix *other = modify->fix[ifix];
+    if (other == this) break;  // each pair is checked once, by the later fix
+    if (strcmp(other->style, "mr/magnetize") != 0) continue;
+    int mine = 0, all = 0;
+    for (int i = 0; i < nlocal; ++i)
+      if ((mask[i] & groupbit) && (mask[i] & other->groupbit)) ++mine;
+    MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_SUM, world);
+    if (all > 0)
+      MR_FAIL(lmp, "%s: groups of fixes '%s' and '%s' overlap (%d atoms in both); "
+              "each atom may be magnetized by one fix only", STYLE, other->id, id, all);
+  }
+}
+
+void FixMRMagnetize::init_list(int, NeighList *ptr)
+{
+  list_ = ptr;
+}
+
+void FixMRMagnetize::setup_pre_force(int)
+{
+  // Modify::setup would reset a just-created property/atom to its defaults
+  // after this call; the moments set here are the initial values.
+  fix_moment_->just_created = 0;
+  update_moments(true);
+}
+
+void FixMRMagnetize::pre_force(int)
+{
+  update_moments(false);
+}
+
+void FixMRMagnetize::evaluate_field()
+{
+  for (int k = 0; k < 3; ++k) H_[k] = Harg_[k].value(lmp);
+}
+
+void FixMRMagnetize::update_moments(bool force)
+{
+  evaluate_field();
+  array_atom = fix_moment_->array_atom;
+
+  if (mode_ == MODE_LOCAL) {
+    solve_local();
+    return;
+  }
+
+  // External field: moments depend only on H and the radii, so they are
+  // recomputed when H changes, when the ghost set was rebuilt, or when some
+  // fix varies radii; otherwise last step's moments (and ghosts) stand.
+  bool radii_vary = false;
+  for (int ifix = 0; ifix < modify->nfix; ++ifix)
+    if (modify->fix[ifix]->rad_mass_vary_flag) radii_vary = true;
+  const bool same_field = have_moments_ && H_[0] == Hlast_[0] && H_[1] == Hlast_[1] &&
+                          H_[2] == Hlast_[2];
+  if (!force && same_field && neighbor->ago != 0 && !radii_vary) return;
+
+  set_external_moments();
+  fix_moment_->do_forward_comm();
+  last_iterations_ = 0;
+  last_residual_ = 0.0;
+}
+
+void FixMRMagnetize::set_external_moments()
+{
+  const double Hmag = std::sqrt(MR::dot3(H_, H_));
+  const double M = MR::magnetization(curve_, Hmag, demag_);
+  double dir[3] = {0.0, 0.0, 0.0};
+  if (Hmag > 0.0)
+    for (int k = 0; k < 3; ++k) dir[k] = H_[k] / Hmag;
+
+  double **mom = fix_moment_->array_atom;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    const double r = radius[i];
+    const double m = M * MR::FOUR_THIRDS_PI * r * r * r;
+    for (int k = 0; k < 3; ++k) mom[i][k] = m * dir[k];
+  }
+  for (int k = 0; k < 3; ++k) Hlast_[k] = H_[k];
+  have_moments_ = true;
+}
+
+// One Jacobi sweep of m_i <- (1 - w) m_i + w f(|H_i|) V_i H_i/|H_i| with
+// H_i = H_ext + sum_j H_j(r_i) over the pair's cutoff. Returns the largest
+// change |f(..) - m_i| relative to the largest new moment (over all ranks).
+double FixMRMagnetize::local_sweep()
+{
+  double **x = atom->x;
+  double **mom = fix_moment_->array_atom;
+  const double *radius = atom->radius;
+  const int *mask = atom->mask;
+  const double cutf = pair_->cutoff_factor();
+  const int inum = list_->inum;
+  const int *ilist = list_->ilist;
+  const int *numneigh = list_->numneigh;
+  int **firstneigh = list_->firstneigh;
+
+  // Jacobi: all new moments from the old ones, then the update.
+  static const double zero3[3] = {0.0, 0.0, 0.0};
+  double dmax = 0.0, mmax = 0.0;
+  const int nlocal = atom->nlocal;
+  if ((int)newmom_.size() < 3 * nlocal) newmom_.resize(3 * nlocal);
+  for (int ii = 0; ii < inum; ++ii) {
+    const int i = ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    double Hi[3] = {H_[0], H_[1], H_[2]};
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; ++jj) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *mj = mom[j];
+      if (mj[0] == 0.0 && mj[1] == 0.0 && mj[2] == 0.0) continue;
+      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = MR::dot3(del, del);
+      const double sigma = radius[i] + radius[j];
+      const double rc = 0.5 * cutf * sigma;
+      if (rsq >= rc * rc || rsq == 0.0) continue;
+      MR::add_dipole_H(del, rsq, mj, sigma, Hi);
+    }
+    const double Hmag = std::sqrt(MR::dot3(Hi, Hi));
+    const double r = radius[i];
+    const double m = MR::magnetization(curve_, Hmag, demag_) * MR::FOUR_THIRDS_PI * r * r * r;
+    const double *dir = zero3;
+    double d[3];
+    if (Hmag > 0.0) {
+      for (int k = 0; k < 3; ++k) d[k] = Hi[k] / Hmag;
+      dir = d;
+    }
+    double diff = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      newmom_[3 * i + k] = m * dir[k];
+      diff += (m * dir[k] - mom[i][k]) * (m * dir[k] - mom[i][k]);
+    }
+    if (diff > dmax * dmax) dmax = std::sqrt(diff);
+    if (m > mmax) mmax = m;
+  }
+  for (int ii = 0; ii < inum; ++ii) {
+    const int i = ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    for (int k = 0; k < 3; ++k) mom[i][k] += relax_ * (newmom_[3 * i + k] - mom[i][k]);
+  }
+  double loc[2] = {dmax, mmax}, glob[2];
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (glob[1] == 0.0) return glob[0] == 0.0 ? 0.0 : HUGE_VAL;
+  return glob[0] / glob[1];
+}
+
+void FixMRMagnetize::solve_local()
+{
+  // Warm start from last step's moments; from the external-field moments at
+  // the start of a run or when there are none yet.
+  if (!have_moments_) set_external_moments();
+  fix_moment_->do_forward_comm();
+
+  double res = 0.0;
+  int it = 0;
+  bool diverged = false;
+  while (it < max_iter_) {
+    res = local_sweep();
+    ++it;
+    fix_moment_->do_forward_comm();
+    if (!(res == res) || res > 1e3) {  // NaN or runaway (e.g. chi beyond the point-dipole limit)
+      diverged = true;
+      break;
+    }
+    if (res < tolerance_) break;
+  }
+  last_iterations_ = it;
+  last_residual_ = res;
+
+  if (diverged) {
+    ++n_diverged_;
+    set_external_moments();
+    fix_moment_->do_forward_comm();
+    if (comm->me == 0 && n_diverged_ == 1) {
+      char msg[512];
+      snprintf(msg, sizeof(msg),
+               "%s %s: local-field iteration diverged at step " BIGINT_FORMAT
+               " (residual %g after %d sweeps); moments reset to the external-field values. "
+               "Use a smaller 'relax', demag sphere, or mode external (further cases counted "
+               "in f_%s[6])",
+               STYLE, id, update->ntimestep, res, it, id);
+      error->warning(FLERR, msg);
+    }
+  } else if (res >= tolerance_) {
+    ++n_unconverged_;
+    if (comm->me == 0 && n_unconverged_ == 1) {
+      char msg[512];
+      snprintf(msg, sizeof(msg),
+               "%s %s: local-field iteration reached max_iter %d at step " BIGINT_FORMAT
+               " with residual %g > tolerance %g (further cases counted in f_%s[6])",
+               STYLE, id, max_iter_, update->ntimestep, res, tolerance_, id);
+      error->warning(FLERR, msg);
+    }
+  }
+  have_moments_ = true;
+}
+
+double FixMRMagnetize::compute_vector(int n)
+{
+  switch (n) {
+    case 0: return last_iterations_;
+    case 1: return last_residual_;
+    case 2: return H_[0];
+    case 3: return H_[1];
+    case 4: return H_[2];
+    case 5: return n_unconverged_ + n_diverged_;
+    default: return 0.0;
+  }
+}
+
+void FixMRMagnetize::write_restart(FILE *fp)
+{
+  double list[8] = {(double)RESTART_VERSION, (double)curve_.kind, curve_.chi, curve_.Ms,
+                    (double)mode_, demag_ ? 1.0 : 0.0, 0.0, 0.0};
+  if (comm->me == 0) {
+    int size = 8 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 8, fp);
+  }
+}
+
+void FixMRMagnetize::restart(char *buf)
+{
+  const double *list = (const double *)buf;
+  static const char *const kinds[3] = {"three_domain", "linear", "saturated"};
+  static const char *const modes[2] = {"external", "local"};
+  if ((int)list[0] != RESTART_VERSION) return;
+  const int kind = (int)list[1];
+  const bool changed = kind != curve_.kind || list[2] != curve_.chi || list[3] != curve_.Ms ||
+                       (int)list[4] != mode_ || (list[5] != 0.0) != demag_;
+  if (changed && comm->me == 0 && kind >= 0 && kind < 3) {
+    char msg[512];
+    snprintf(msg, sizeof(msg),
+             "%s %s: the restart file was written with model %s (chi %g, Ms %g), mode %s, "
+             "demag %s; this input sets model %s (chi %g, Ms %g), mode %s, demag %s. "
+             "The moments continue under the new settings",
+             STYLE, id, kinds[kind], list[2], list[3], modes[(int)list[4] ? 1 : 0],
+             list[5] != 0.0 ? "sphere" : "none", kinds[curve_.kind], curve_.chi, curve_.Ms,
+             modes[mode_], demag_ ? "sphere" : "none");
+    error->warning(FLERR, msg);
+  }
+}

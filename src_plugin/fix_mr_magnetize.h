@@ -1,0 +1,75 @@
+/* liggghts-mr: fix mr/magnetize -- induced dipole moments of the particles in
+   the group from a magnetization curve. Doc: doc/fix_mr_magnetize.md */
+
+#ifdef FIX_CLASS
+
+FixStyle(mr/magnetize,FixMRMagnetize)
+
+#else
+
+#ifndef LMP_FIX_MR_MAGNETIZE_H
+#define LMP_FIX_MR_MAGNETIZE_H
+
+#include <vector>
+
+#include "fix.h"
+#include "mr_args.h"
+#include "mr_magnetization.h"
+
+namespace LAMMPS_NS {
+
+class FixMRMagnetize : public Fix {
+ public:
+  FixMRMagnetize(class LAMMPS *, int, char **);
+  ~FixMRMagnetize();
+  int setmask();
+  void post_create();
+  void init();
+  void init_list(int, class NeighList *);
+  void setup_pre_force(int);
+  void pre_force(int);
+  double compute_vector(int);
+  void write_restart(FILE *);
+  void restart(char *);
+
+  // name of the fix property/atom (3-vector, A m^2) all mr/magnetize fixes share
+  static const char *const MOMENT_PROPERTY;
+  const double *applied_field() const { return H_; }  // A/m, this step
+
+ private:
+  enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
+
+  MR::MagnetizationCurve curve_;
+  int mode_;
+  bool demag_;
+  double tolerance_;
+  int max_iter_;
+  double relax_;
+
+  MR::ScalarArg Harg_[3];
+  double H_[3];     // field this step
+  double Hlast_[3]; // field the moments were last computed for
+  bool have_moments_;
+
+  class FixPropertyAtom *fix_moment_;
+  class NeighList *list_;
+  class PairMRDipole *pair_;
+
+  std::vector<double> newmom_;
+  int last_iterations_;
+  double last_residual_;
+  int n_unconverged_;
+  int n_diverged_;
+
+  void evaluate_field();
+  void update_moments(bool force);
+  void set_external_moments();
+  void solve_local();
+  double local_sweep();
+  void check_group_overlap();
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
+#endif

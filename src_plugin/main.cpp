@@ -1,0 +1,37 @@
+/* liggghts-mr: the LIGGGHTS driver (LIGGGHTS 3.8 src/main.cpp) plus the
+   registration of the mr/ styles. Command-line flags, stdin input and MPI
+   behave as in `liggghts`. */
+
+#include <mpi.h>
+#include <signal.h>
+#include <string.h>
+
+#include "input.h"
+#include "lammps.h"
+#include "signal_handling.h"
+
+#include "mr_register.h"
+
+using namespace LAMMPS_NS;
+
+int main(int argc, char **argv)
+{
+  // SIGTERM as SIGINT: Open MPI turns a SIGINT to mpirun into SIGTERM for the
+  // ranks, and LIGGGHTS then ends the run cleanly at the end of a step.
+  struct sigaction int_action, usr1_action;
+  memset(&int_action, 0, sizeof(struct sigaction));
+  memset(&usr1_action, 0, sizeof(struct sigaction));
+  int_action.sa_handler = SignalHandler::int_handler;
+  sigaction(SIGINT, &int_action, NULL);
+  sigaction(SIGTERM, &int_action, NULL);
+  usr1_action.sa_handler = SignalHandler::usr1_handler;
+  sigaction(SIGUSR1, &usr1_action, NULL);
+
+  MPI_Init(&argc, &argv);
+  LAMMPS *lammps = new LAMMPS(argc, argv, MPI_COMM_WORLD);
+  MR::register_styles(lammps);
+  lammps->input->file();
+  delete lammps;
+  MPI_Finalize();
+  return 0;
+}

@@ -1,0 +1,103 @@
+#include "mr_args.h"
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "error.h"
+#include "input.h"
+#include "lammps.h"
+#include "variable.h"
+
+using namespace LAMMPS_NS;
+
+namespace MR {
+
+void fail(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+{
+  char msg[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof(msg), fmt, ap);
+  va_end(ap);
+  lmp->error->all(file, line, msg);
+  abort();  // error->all does not return
+}
+
+const char *value_of(LAMMPS *lmp, const char *style, int narg, char **arg, int iarg, int offset)
+{
+  if (iarg + offset >= narg)
+    MR_FAIL(lmp, "%s: keyword '%s' is missing its value", style, arg[iarg]);
+  return arg[iarg + offset];
+}
+
+double parse_number(LAMMPS *lmp, const char *style, const char *kw, const char *str)
+{
+  char *end = 0;
+  errno = 0;
+  const double v = strtod(str, &end);
+  if (end == str || *end != '\0' || errno == ERANGE || v != v)
+    MR_FAIL(lmp, "%s: keyword '%s' expects a number, got '%s'", style, kw, str);
+  return v;
+}
+
+int parse_int(LAMMPS *lmp, const char *style, const char *kw, const char *str)
+{
+  char *end = 0;
+  errno = 0;
+  const long v = strtol(str, &end, 10);
+  if (end == str || *end != '\0' || errno == ERANGE || v > 2147483647L || v < -2147483647L)
+    MR_FAIL(lmp, "%s: keyword '%s' expects an integer, got '%s'", style, kw, str);
+  return (int)v;
+}
+
+bool parse_yes_no(LAMMPS *lmp, const char *style, const char *kw, const char *str)
+{
+  if (strcmp(str, "yes") == 0) return true;
+  if (strcmp(str, "no") == 0) return false;
+  MR_FAIL(lmp, "%s: keyword '%s' expects yes or no, got '%s'", style, kw, str);
+}
+
+ScalarArg::ScalarArg() : name_(0), ivar_(-1), constant_(0.0) { buf_[0] = '\0'; }
+
+ScalarArg::~ScalarArg() { delete[] name_; }
+
+void ScalarArg::parse(LAMMPS *lmp, const char *style, const char *kw, const char *str)
+{
+  delete[] name_;
+  name_ = 0;
+  ivar_ = -1;
+  if (strncmp(str, "v_", 2) == 0) {
+    if (str[2] == '\0') MR_FAIL(lmp, "%s: keyword '%s' has an empty variable name", style, kw);
+    name_ = new char[strlen(str + 2) + 1];
+    strcpy(name_, str + 2);
+  } else {
+    constant_ = parse_number(lmp, style, kw, str);
+  }
+}
+
+void ScalarArg::init(LAMMPS *lmp, const char *style, const char *kw)
+{
+  if (!name_) return;
+  ivar_ = lmp->input->variable->find(name_);
+  if (ivar_ < 0) MR_FAIL(lmp, "%s: variable '%s' of keyword '%s' does not exist", style, name_, kw);
+  if (!lmp->input->variable->equalstyle(ivar_))
+    MR_FAIL(lmp, "%s: variable '%s' of keyword '%s' is not equal-style", style, name_, kw);
+}
+
+double ScalarArg::value(LAMMPS *lmp) const
+{
+  if (!name_) return constant_;
+  return lmp->input->variable->compute_equal(ivar_);
+}
+
+const char *ScalarArg::text() const
+{
+  if (name_) return name_;
+  snprintf(const_cast<char *>(buf_), sizeof(buf_), "%g", constant_);
+  return buf_;
+}
+
+}  // namespace MR

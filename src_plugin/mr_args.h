@@ -1,0 +1,48 @@
+/* liggghts-mr: argument parsing shared by the mr/ styles. Every error names
+   the style, the keyword and the offending value. */
+
+#ifndef MR_ARGS_H
+#define MR_ARGS_H
+
+namespace LAMMPS_NS { class LAMMPS; }
+
+namespace MR {
+
+// error->all with a printf-style message
+void fail(LAMMPS_NS::LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5), noreturn));
+
+#define MR_FAIL(lmp, ...) MR::fail(lmp, __FILE__, __LINE__, __VA_ARGS__)
+
+// The next value of keyword `kw`: arg[iarg + 1], or an error naming the keyword.
+const char *value_of(LAMMPS_NS::LAMMPS *lmp, const char *style, int narg, char **arg, int iarg,
+                     int offset = 1);
+
+double parse_number(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+int parse_int(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+bool parse_yes_no(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+
+// A value that is a number or v_name (an equal-style variable, evaluated when
+// asked, so that it may change during a run).
+class ScalarArg {
+ public:
+  ScalarArg();
+  ~ScalarArg();
+  void parse(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+  void init(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw);  // resolves the variable
+  double value(LAMMPS_NS::LAMMPS *lmp) const;
+  bool is_variable() const { return name_ != 0; }
+  const char *text() const;
+
+ private:
+  ScalarArg(const ScalarArg &);
+  ScalarArg &operator=(const ScalarArg &);
+  char *name_;
+  int ivar_;
+  double constant_;
+  char buf_[32];
+};
+
+}  // namespace MR
+
+#endif

@@ -1,0 +1,73 @@
+/* liggghts-mr physics kernel: two point dipoles (MODEL.md section 6).
+   Pure functions on 3-vectors, no LIGGGHTS dependency; the pair style and the
+   local-field solve of fix mr/magnetize call these. Equations: doc/pair_mr_dipole.md. */
+
+#ifndef MR_DIPOLE_H
+#define MR_DIPOLE_H
+
+#include <cmath>
+
+namespace MR {
+
+const double MU0_OVER_4PI = 1.0e-7;  // mu0 / (4 pi), T m / A
+
+inline double dot3(const double *a, const double *b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+inline void cross3(const double *a, const double *b, double *c)
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// Everything one pair contributes. r = r_i - r_j.
+struct DipolePairResult {
+  double F[3];   // force on i (the force on j is -F)
+  double Bi[3];  // field of j at i, T
+  double Bj[3];  // field of i at j, T
+  double U;      // pair energy, J
+};
+
+// Evaluates the pair at separation vector del = r_i - r_j with |del|^2 = rsq > 0.
+// The terms are evaluated at distance max(|del|, rmin) along e = del/|del|:
+// rmin is the guard against overlap (the contact distance R_i + R_j in the
+// pair style); rmin = 0 gives the bare point-dipole formulas.
+inline void dipole_pair(const double *del, double rsq, const double *mi, const double *mj,
+                        double rmin, DipolePairResult &out)
+{
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double e[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
+  const double reval = r > rmin ? r : rmin;
+  const double r3inv = MU0_OVER_4PI / (reval * reval * reval);
+  const double r4inv = 3.0 * r3inv / reval;
+
+  const double mie = dot3(mi, e), mje = dot3(mj, e), mij = dot3(mi, mj);
+  const double c = mij - 5.0 * mie * mje;
+  for (int k = 0; k < 3; ++k) {
+    out.F[k] = r4inv * (mie * mj[k] + mje * mi[k] + c * e[k]);
+    out.Bi[k] = r3inv * (3.0 * mje * e[k] - mj[k]);
+    out.Bj[k] = r3inv * (3.0 * mie * e[k] - mi[k]);
+  }
+  out.U = r3inv * (mij - 3.0 * mie * mje);
+}
+
+// Field H = B / mu0 (A/m) of a dipole m at the point displaced by del from it,
+// with the same guard as dipole_pair. Adds into H.
+inline void add_dipole_H(const double *del, double rsq, const double *m, double rmin, double *H)
+{
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  const double e[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
+  const double reval = r > rmin ? r : rmin;
+  const double pre = 1.0 / (4.0 * 3.14159265358979323846 * reval * reval * reval);
+  const double me = 3.0 * dot3(m, e);
+  for (int k = 0; k < 3; ++k) H[k] += pre * (me * e[k] - m[k]);
+}
+
+}  // namespace MR
+
+#endif

@@ -1,0 +1,110 @@
+#include "mr_magnetization.h"
+
+#include <cmath>
+
+namespace MR {
+
+ThreeDomainCurve::ThreeDomainCurve()
+    : Ms(1.273e6), a1(200.0), a2(220.0), b0(-0.1427e6), b1(12.31e3), b2(-37.96),
+      b3(0.03965), cm1(-20.42e6)
+{
+  set_limits();
+}
+
+void ThreeDomainCurve::set_limits()
+{
+  const double M1 = 0.1 * Ms;
+  H1 = (-a1 + std::sqrt(a1 * a1 + 4.0 * a2 * M1)) / (2.0 * a2);
+  H2 = -cm1 / (0.05 * Ms);
+}
+
+double ThreeDomainCurve::M(double H) const
+{
+  if (H <= 0.0) return 0.0;
+  if (H < H1) return (a1 + a2 * H) * H;
+  if (H < H2) return b0 + H * (b1 + H * (b2 + H * b3));
+  return Ms + cm1 / H;
+}
+
+double ThreeDomainCurve::dMdH(double H) const
+{
+  if (H < 0.0) return 0.0;
+  if (H < H1) return a1 + 2.0 * a2 * H;
+  if (H < H2) return b1 + H * (2.0 * b2 + 3.0 * b3 * H);
+  return -cm1 / (H * H);
+}
+
+MagnetizationCurve MagnetizationCurve::three_domain()
+{
+  MagnetizationCurve c;
+  c.kind = CURVE_THREE_DOMAIN;
+  return c;
+}
+
+MagnetizationCurve MagnetizationCurve::linear(double chi)
+{
+  MagnetizationCurve c;
+  c.kind = CURVE_LINEAR;
+  c.chi = chi;
+  return c;
+}
+
+MagnetizationCurve MagnetizationCurve::saturated(double Ms)
+{
+  MagnetizationCurve c;
+  c.kind = CURVE_SATURATED;
+  c.Ms = Ms;
+  return c;
+}
+
+double MagnetizationCurve::M(double H) const
+{
+  if (H <= 0.0) return 0.0;
+  switch (kind) {
+    case CURVE_LINEAR: return chi * H;
+    case CURVE_SATURATED: return Ms;
+    default: return td.M(H);
+  }
+}
+
+double MagnetizationCurve::dMdH(double H) const
+{
+  if (H < 0.0) return 0.0;
+  switch (kind) {
+    case CURVE_LINEAR: return chi;
+    case CURVE_SATURATED: return 0.0;
+    default: return td.dMdH(H);
+  }
+}
+
+double solve_demag(const MagnetizationCurve &curve, double H, double N, double tol,
+                   int *iterations)
+{
+  if (iterations) *iterations = 0;
+  if (H <= 0.0) return 0.0;
+  if (curve.kind == CURVE_LINEAR) return curve.chi * H / (1.0 + N * curve.chi);
+
+  // g(M) = M - f(H - N M) is increasing (f' >= 0); g(0) <= 0 < g(H/N) = H/N.
+  double lo = 0.0, hi = H / N;
+  if (curve.kind == CURVE_SATURATED) return curve.Ms < hi ? curve.Ms : hi;
+
+  double M = curve.M(H) < hi ? curve.M(H) : 0.5 * hi;
+  const int max_iter = 200;
+  int it = 0;
+  for (; it < max_iter; ++it) {
+    const double g = M - curve.M(H - N * M);
+    const double scale = M > 1.0 ? M : 1.0;
+    if (std::fabs(g) <= tol * scale) break;
+    if (g > 0.0) hi = M;
+    else lo = M;
+    const double dg = 1.0 + N * curve.dMdH(H - N * M);
+    double next = M - g / dg;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket
+    M = next;
+    if (hi - lo <= 1e-16 * scale) break;
+  }
+  if (iterations) *iterations = it;
+  return M;
+}
+
+}  // namespace MR

@@ -1,0 +1,77 @@
+/* liggghts-mr: the one place that knows how the styles get into LIGGGHTS.
+
+   Force::pair_map is public. Modify::fix_map is private and LIGGGHTS 3.8 has
+   no plugin command, so it is reached by the standard-conforming member-pointer
+   trick: access checking does not apply to the template arguments of an
+   explicit instantiation ([temp.explicit]/12 in C++11, [temp.spec]/6 in C++17),
+   so instantiating a template with &Modify::fix_map is legal, and a friend
+   function defined by that template hands the member pointer out.
+   Nothing else in the project touches private LIGGGHTS state. */
+
+#include "mr_register.h"
+
+#include "lammps.h"
+#include "force.h"
+#include "modify.h"
+#include "pair.h"
+#include "fix.h"
+
+#include <map>
+#include <string>
+
+// The style classes; each header also carries its FixStyle/PairStyle macro,
+// expanded below as in LIGGGHTS' own style_fix.h / style_pair.h.
+#include "fix_mr_faxen.h"
+#include "fix_mr_magnetize.h"
+#include "pair_mr_dipole.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+
+typedef Fix *(*FixCreatorFn)(LAMMPS *, int, char **);
+typedef Pair *(*PairCreatorFn)(LAMMPS *);
+// Spelled out: Modify::FixCreator is itself a private typedef.
+typedef std::map<std::string, FixCreatorFn> *Modify::*FixMapMember;
+
+struct ModifyFixMapTag {
+  friend FixMapMember get(ModifyFixMapTag);
+};
+
+template <typename Tag, FixMapMember M>
+struct PrivateAccess {
+  friend FixMapMember get(Tag) { return M; }
+};
+
+template struct PrivateAccess<ModifyFixMapTag, &Modify::fix_map>;
+
+template <class T> Fix *fix_creator(LAMMPS *lmp, int narg, char **arg)
+{
+  return new T(lmp, narg, arg);
+}
+
+template <class T> Pair *pair_creator(LAMMPS *lmp)
+{
+  return new T(lmp);
+}
+
+}  // namespace
+
+void MR::register_styles(LAMMPS *lmp)
+{
+  std::map<std::string, FixCreatorFn> &fix_map = *(lmp->modify->*get(ModifyFixMapTag()));
+  std::map<std::string, PairCreatorFn> &pair_map = *lmp->force->pair_map;
+
+#define FIX_CLASS
+#define FixStyle(key, Class) fix_map[#key] = &fix_creator<Class>;
+#include "fix_mr_magnetize.h"
+#include "fix_mr_faxen.h"
+#undef FixStyle
+#undef FIX_CLASS
+
+#define PAIR_CLASS
+#define PairStyle(key, Class) pair_map[#key] = &pair_creator<Class>;
+#include "pair_mr_dipole.h"
+#undef PairStyle
+#undef PAIR_CLASS
+}

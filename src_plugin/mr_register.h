@@ -1,0 +1,16 @@
+/* liggghts-mr: registration of the project's styles with a LIGGGHTS instance.
+   LIGGGHTS 3.8 has no plugin loader, so the styles are added to the style maps
+   of Force and Modify before the input script is read. */
+
+#ifndef MR_REGISTER_H
+#define MR_REGISTER_H
+
+namespace LAMMPS_NS { class LAMMPS; }
+
+namespace MR {
+// Adds every mr/ style to lmp's pair and fix maps. Call once, after the
+// LAMMPS object is constructed and before any input is read.
+void register_styles(LAMMPS_NS::LAMMPS *lmp);
+}
+
+#endif

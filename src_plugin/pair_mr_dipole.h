@@ -1,0 +1,52 @@
+/* liggghts-mr: pair_style mr/dipole -- point-dipole forces and torques between
+   magnetized spheres within a cutoff. Doc: doc/pair_mr_dipole.md */
+
+#ifdef PAIR_CLASS
+
+PairStyle(mr/dipole,PairMRDipole)
+
+#else
+
+#ifndef LMP_PAIR_MR_DIPOLE_H
+#define LMP_PAIR_MR_DIPOLE_H
+
+#include <vector>
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairMRDipole : public Pair {
+ public:
+  PairMRDipole(class LAMMPS *);
+  ~PairMRDipole();
+  void compute(int, int);
+  void settings(int, char **);
+  void coeff(int, char **);
+  void init_style();
+  double init_one(int, int);
+  void write_restart(FILE *);
+  void read_restart(FILE *, const int major, const int minor);
+  void write_restart_settings(FILE *);
+  void read_restart_settings(FILE *, const int major, const int minor);
+
+  double cutoff_factor() const { return cutoff_factor_; }
+  bool torque_on() const { return torque_; }
+
+ private:
+  double cutoff_factor_;
+  bool torque_;
+  std::vector<double> maxrad_;  // largest radius per type, sets the neighbor cutoff
+  class FixPropertyAtom *fix_moment_;
+  std::vector<class FixMRMagnetize *> fix_magnetize_;
+
+  void allocate();
+  void set_type_radii();
+  void check_radii();
+  void add_external_torque();
+};
+
+}  // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+int main0();
+TEST(Placeholder, Builds) { SUCCEED(); }
