@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# All set-up on a fresh Debian 12 machine, as root: the packages, the build of
+# liggghts-mr (CMake, into build/), and a Python venv with the postprocess
+# package. Safe to run again; it only does what is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+APT_PACKAGES="liggghts libliggghts-dev libopenmpi-dev openmpi-bin cmake g++ make
+  libgtest-dev python3 python3-venv python3-pip python3-numpy python3-scipy
+  python3-matplotlib python3-pytest python3-vtk9"
+
+missing=""
+for p in $APT_PACKAGES; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+  echo "== installing Debian packages:$missing"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq $missing >/dev/null
+fi
+
+echo "== building liggghts-mr (build/)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$(nproc)" >/dev/null
+
+# Debian's python3 carries numpy/scipy/matplotlib/vtk; the venv sees them and
+# adds the postprocess package (console command `mrpost`).
+if [ -f postprocess/pyproject.toml ]; then
+  if [ ! -x .venv/bin/python ]; then
+    /usr/bin/python3 -m venv --system-site-packages .venv
+  fi
+  .venv/bin/python -m pip install -q --no-build-isolation --no-deps -e postprocess >/dev/null
+fi
+echo "== set-up done: build/liggghts-mr"
