@@ -30,7 +30,7 @@ const int RESTART_VERSION = 1;
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
       max_iter_(50), relax_(0.5), have_moments_(false), fix_moment_(0), list_(0), pair_(0),
-      last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
+      target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 7 || strcmp(arg[3], "field") != 0)
     MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]'", STYLE);
@@ -103,6 +103,7 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
   peratom_freq = 1;
   restart_global = 1;
   for (int k = 0; k < 3; ++k) H_[k] = Hlast_[k] = 0.0;
+  restart_pair_[0] = restart_pair_[1] = 0.0;
 }
 
 FixMRMagnetize::~FixMRMagnetize() {}
@@ -148,6 +149,19 @@ void FixMRMagnetize::init()
     neighbor->requests[irequest]->full = 1;
   }
   have_moments_ = false;
+
+  if (pair_ && restart_pair_[0] > 0.0 && comm->me == 0 &&
+      (restart_pair_[0] != pair_->cutoff_factor() ||
+       (restart_pair_[1] != 0.0) != pair_->torque_on())) {
+    char msg[512];
+    snprintf(msg, sizeof(msg),
+             "%s %s: the restart file was written with pair mr/dipole cutoff_factor %g torque %s; "
+             "this input sets cutoff_factor %g torque %s",
+             STYLE, id, restart_pair_[0], restart_pair_[1] != 0.0 ? "yes" : "no",
+             pair_->cutoff_factor(), pair_->torque_on() ? "yes" : "no");
+    error->warning(FLERR, msg);
+  }
+  restart_pair_[0] = 0.0;  // compared once, at the first run after read_restart
 }
 
 void FixMRMagnetize::check_group_overlap()
@@ -239,9 +253,9 @@ void FixMRMagnetize::set_external_moments()
   have_moments_ = true;
 }
 
-// One Jacobi sweep of m_i <- (1 - w) m_i + w f(|H_i|) V_i H_i/|H_i| with
-// H_i = H_ext + sum_j H_j(r_i) over the pair's cutoff. Returns the largest
-// change |f(..) - m_i| relative to the largest new moment (over all ranks).
+// One Jacobi sweep: the target moments f(|H_i|) V_i H_i/|H_i| with
+// H_i = H_ext + sum_j H_j(r_i) over the pair's cutoff, from the current moments.
+// Returns the largest |target - m_i| relative to the largest target (all ranks).
 double FixMRMagnetize::local_sweep()
 {
   double **x = atom->x;
@@ -292,15 +306,23 @@ double FixMRMagnetize::local_sweep()
     if (diff > dmax * dmax) dmax = std::sqrt(diff);
     if (m > mmax) mmax = m;
   }
-  for (int ii = 0; ii < inum; ++ii) {
-    const int i = ilist[ii];
+  double loc[2] = {dmax, mmax}, glob[2];
+  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
+  target_scale_ = glob[1];
+  if (glob[1] == 0.0) return glob[0] == 0.0 ? 0.0 : HUGE_VAL;
+  return glob[0] / glob[1];
+}
+
+// m_i <- (1 - w) m_i + w target_i
+void FixMRMagnetize::apply_relaxed_sweep()
+{
+  double **mom = fix_moment_->array_atom;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     for (int k = 0; k < 3; ++k) mom[i][k] += relax_ * (newmom_[3 * i + k] - mom[i][k]);
   }
-  double loc[2] = {dmax, mmax}, glob[2];
-  MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
-  if (glob[1] == 0.0) return glob[0] == 0.0 ? 0.0 : HUGE_VAL;
-  return glob[0] / glob[1];
+  fix_moment_->do_forward_comm();
 }
 
 void FixMRMagnetize::solve_local()
@@ -313,16 +335,28 @@ void FixMRMagnetize::solve_local()
   double res = 0.0;
   int it = 0;
   bool diverged = false;
+  // Converged moments are kept as they are (the last sweep is not applied),
+  // so a continued or restarted run that starts from them does not move them.
+  double res_first = 0.0, scale_first = 0.0;
   while (it < max_iter_) {
     res = local_sweep();
+    if (it == 0) {
+      res_first = res;
+      scale_first = target_scale_;
+    }
     ++it;
-    fix_moment_->do_forward_comm();
     if (!(res == res) || res > 1e3) {  // NaN or runaway (e.g. chi beyond the point-dipole limit)
       diverged = true;
       break;
     }
     if (res < tolerance_) break;
+    apply_relaxed_sweep();
   }
+  // Out of sweeps and worse than at the start, or the moments still growing
+  // (an unbounded linear curve past the point-dipole limit): the fixed point repels.
+  if (!diverged && res >= tolerance_ && it > 1 &&
+      (res > res_first || target_scale_ > 10.0 * scale_first))
+    diverged = true;
   last_iterations_ = it;
   last_residual_ = res;
 
@@ -369,8 +403,12 @@ double FixMRMagnetize::compute_vector(int n)
 
 void FixMRMagnetize::write_restart(FILE *fp)
 {
+  // The pair's settings travel here too: a hybrid pair_style given again after
+  // read_restart rebuilds mr/dipole from the input, and init() compares.
+  PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
   double list[8] = {(double)RESTART_VERSION, (double)curve_.kind, curve_.chi, curve_.Ms,
-                    (double)mode_, demag_ ? 1.0 : 0.0, 0.0, 0.0};
+                    (double)mode_, demag_ ? 1.0 : 0.0, pair ? pair->cutoff_factor() : 0.0,
+                    pair ? (pair->torque_on() ? 1.0 : 0.0) : -1.0};
   if (comm->me == 0) {
     int size = 8 * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -384,6 +422,8 @@ void FixMRMagnetize::restart(char *buf)
   static const char *const kinds[3] = {"three_domain", "linear", "saturated"};
   static const char *const modes[2] = {"external", "local"};
   if ((int)list[0] != RESTART_VERSION) return;
+  restart_pair_[0] = list[6];
+  restart_pair_[1] = list[7];
   const int kind = (int)list[1];
   const bool changed = kind != curve_.kind || list[2] != curve_.chi || list[3] != curve_.Ms ||
                        (int)list[4] != mode_ || (list[5] != 0.0) != demag_;

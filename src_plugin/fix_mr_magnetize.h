@@ -55,7 +55,9 @@ class FixMRMagnetize : public Fix {
   class NeighList *list_;
   class PairMRDipole *pair_;
 
-  std::vector<double> newmom_;
+  std::vector<double> newmom_;  // targets of the last sweep
+  double target_scale_;         // largest target of the last sweep
+  double restart_pair_[2];       // pair settings read from a restart file
   int last_iterations_;
   double last_residual_;
   int n_unconverged_;
@@ -66,6 +68,7 @@ class FixMRMagnetize : public Fix {
   void set_external_moments();
   void solve_local();
   double local_sweep();
+  void apply_relaxed_sweep();
   void check_group_overlap();
 };
 

@@ -61,7 +61,8 @@ def run_lmp(script, workdir, np_=1, variables=None, timeout=600, check=True):
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.test").write_text(script)
-    cmd = [str(BINARY), "-in", "in.test", "-log", "log.liggghts"]
+    # line-buffered: error->one ends in MPI_Abort, which would drop a full buffer
+    cmd = ["stdbuf", "-oL", str(BINARY), "-in", "in.test", "-log", "log.liggghts"]
     for k, v in (variables or {}).items():
         cmd += ["-var", k, str(v)]
     if np_ > 1:

@@ -1,0 +1,134 @@
+"""Restarts continue a run (issue 6): write_restart + read_restart + N steps gives the
+trajectory of the uninterrupted run, serially, under np 2, and across np 2 -> np 1.
+
+LIGGGHTS recomputes all forces at the start of every `run` command, velocity-dependent ones
+(drag, contact damping) with the full-step velocity instead of the half-step one the loop uses,
+so `run 2N` and `run N` + `run N` differ by a physical (not round-off) amount. The restart
+itself must add nothing to that: it is compared with `run N` + `run N` to round-off, and with
+`run 2N` within the size of that one-step perturbation."""
+import numpy as np
+import pytest
+
+from conftest import read_dump, run_lmp, vec
+
+N = 400
+TORQUE = "no"
+
+SETUP = """\
+atom_style      granular
+atom_modify     map array
+boundary        p p f
+newton          off
+communicate     single vel yes
+units           si
+hard_particles  yes
+region          box block -19.5e-6 19.5e-6 -9.75e-6 9.75e-6 -16e-6 16e-6 units box
+create_box      1 box
+neighbor        1e-6 bin
+neigh_modify    delay 0
+lattice         sc 6.5e-6 origin 0.5 0.5 0.5
+region          ins block -19.5e-6 19.5e-6 -9.75e-6 9.75e-6 -12e-6 12e-6 units box
+create_atoms    1 region ins
+displace_atoms  all random 0.3e-6 0.3e-6 0.3e-6 15485863 units box
+set             atom * diameter 4e-6 density 7500
+"""
+
+PHYSICS = """\
+fix m1 all property/global youngsModulus peratomtype 200e9
+fix m2 all property/global poissonsRatio peratomtype 0.29
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.8
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.03
+pair_style hybrid/overlay gran model hertz tangential history mr/dipole cutoff_factor {cutf} torque {torque}
+pair_coeff * * gran
+pair_coeff * * mr/dipole
+fix wlo all wall/gran model hertz tangential history primitive type 1 zplane -15e-6
+fix whi all wall/gran model hertz tangential history primitive type 1 zplane 15e-6
+fix mag all mr/magnetize field 1500 0 7957.747 mode {mode} {model}
+fix drag all mr/faxen viscosity 1e-3 couette zlo -15e-6 zhi 15e-6 vlo 0.5 0 0 vhi 0 0 0
+fix nve all nve/sphere
+timestep 2e-10
+compute e all pe pair
+thermo_style custom step atoms ke c_e f_drag[1]
+thermo_modify norm no format float %.17g
+thermo 100
+"""
+
+DUMP = ("dump d all custom {every} {name} id x y z vx vy vz omegax omegay omegaz "
+        "f_mag[1] f_mag[2] f_mag[3]\ndump_modify d sort id format \"%d" + " %.17g" * 12 + "\"\n")
+
+
+def physics(mode="external", model="", cutf=6):
+    return PHYSICS.format(mode=mode, model=model, cutf=cutf, torque=TORQUE)
+
+
+def final_state(path):
+    step, fr = read_dump(path)[-1]
+    return step, np.hstack([vec(fr, ""), vec(fr, "v"), vec(fr, "omega"), vec(fr, "f_mag")])
+
+
+def compare(a, b):
+    """Largest difference of positions, velocities, spins and moments, each relative to
+    its own scale."""
+    out = []
+    for k in range(4):
+        x, y = a[:, 3 * k:3 * k + 3], b[:, 3 * k:3 * k + 3]
+        scale = max(np.abs(x).max(), 1e-300)
+        out.append(np.abs(x - y).max() / scale)
+    return max(out)
+
+
+def continuous(tmp, mode, model, np_, split):
+    runs = f"run {N}\nrun {N}\n" if split else f"run {2 * N}\n"
+    script = SETUP + physics(mode, model) + DUMP.format(every=2 * N, name="dump.end") + runs
+    run = run_lmp(script, tmp, np_=np_)
+    return final_state(tmp / "dump.end"), run
+
+
+def restarted(tmp, mode, model, np_first, np_second, cutf=6):
+    first = SETUP + physics(mode, model) + f"run {N}\nwrite_restart state.restart\n"
+    run_lmp(first, tmp, np_=np_first)
+    second = ("atom_style granular\natom_modify map array\ncommunicate single vel yes\n"
+              "newton off\nhard_particles yes\nread_restart state.restart\n"
+              "neighbor 1e-6 bin\nneigh_modify delay 0\n"
+              + physics(mode, model, cutf) + DUMP.format(every=2 * N, name="dump.end")
+              + f"run {N}\n")
+    run = run_lmp(second, tmp, np_=np_second)
+    return final_state(tmp / "dump.end"), run
+
+
+CASES = [("external", "", 1, 1), ("external", "", 2, 2), ("external", "", 2, 1),
+         ("local", "model linear 2.0 demag sphere tolerance 1e-10", 1, 1),
+         ("local", "model linear 2.0 demag sphere tolerance 1e-10", 2, 1)]
+
+
+@pytest.mark.parametrize("mode,model,np1,np2", CASES)
+def test_restart_continues_run(tmp_path, mode, model, np1, np2):
+    (step_c, ref), _ = continuous(tmp_path / "split", mode, model, np1, split=True)
+    (step_r, res), run = restarted(tmp_path / "restart", mode, model, np1, np2)
+    assert step_c == step_r == 2 * N
+    assert not [w for w in run.warnings() if "mr/" in w]
+    # Round-off: reordered sums after the neighbor rebuild and a new rank count, grown
+    # over N steps of a contact-rich trajectory.
+    assert compare(ref, res) < 1e-9, compare(ref, res)
+
+
+def test_restart_vs_single_run(tmp_path):
+    (_, single), _ = continuous(tmp_path / "single", "external", "", 1, split=False)
+    (_, split), _ = continuous(tmp_path / "split", "external", "", 1, split=True)
+    (_, res), _ = restarted(tmp_path / "restart", "external", "", 1, 1)
+    gap = compare(single, split)
+    # the restart is as close to the single run as a plain second `run` command is
+    assert abs(compare(single, res) - gap) <= 1e-9 + 1e-3 * gap
+    assert gap < 1e-3
+
+
+def test_restart_with_other_settings_warns(tmp_path):
+    _, run = restarted(tmp_path, "external", "", 1, 1, cutf=8)
+    msgs = " ".join(run.warnings())
+    assert "cutoff_factor 6" in msgs and "cutoff_factor 8" in msgs
+    run2 = run_lmp(("atom_style granular\natom_modify map array\ncommunicate single vel yes\n"
+                    "newton off\nhard_particles yes\nread_restart state.restart\n"
+                    "neighbor 1e-6 bin\n"
+                    + physics("external", "model linear 3.0") + "run 10\n"), tmp_path)
+    msgs = " ".join(run2.warnings())
+    assert "written with model three_domain" in msgs and "sets model linear" in msgs
