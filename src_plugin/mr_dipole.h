@@ -46,13 +46,14 @@ inline void dipole_pair(const double *del, double rsq, const double *mi, const d
   const double r4inv = 3.0 * r3inv / reval;
 
   const double mie = dot3(mi, e), mje = dot3(mj, e), mij = dot3(mi, mj);
-  const double c = mij - 5.0 * mie * mje;
+  // (mie * mje) first: swapping i and j (del -> -del) then flips F exactly.
+  const double c = mij - 5.0 * (mie * mje);
   for (int k = 0; k < 3; ++k) {
     out.F[k] = r4inv * (mie * mj[k] + mje * mi[k] + c * e[k]);
     out.Bi[k] = r3inv * (3.0 * mje * e[k] - mj[k]);
     out.Bj[k] = r3inv * (3.0 * mie * e[k] - mi[k]);
   }
-  out.U = r3inv * (mij - 3.0 * mie * mje);
+  out.U = r3inv * (mij - 3.0 * (mie * mje));
 }
 
 // Field H = B / mu0 (A/m) of a dipole m at the point displaced by del from it,

@@ -22,7 +22,13 @@ double ThreeDomainCurve::M(double H) const
 {
   if (H <= 0.0) return 0.0;
   if (H < H1) return (a1 + a2 * H) * H;
-  if (H < H2) return b0 + H * (b1 + H * (b2 + H * b3));
+  if (H < H2) {
+    // The cubic is 0.04 % below 0.1 Ms at H1 and reaches it ~0.005 A/m later;
+    // in between neither branch lies in its own domain, M = 0.1 Ms keeps the
+    // curve continuous and monotonic (MODEL.md section 5).
+    const double Mc = b0 + H * (b1 + H * (b2 + H * b3));
+    return Mc > 0.1 * Ms ? Mc : 0.1 * Ms;
+  }
   return Ms + cm1 / H;
 }
 
@@ -30,7 +36,10 @@ double ThreeDomainCurve::dMdH(double H) const
 {
   if (H < 0.0) return 0.0;
   if (H < H1) return a1 + 2.0 * a2 * H;
-  if (H < H2) return b1 + H * (2.0 * b2 + 3.0 * b3 * H);
+  if (H < H2) {
+    if (b0 + H * (b1 + H * (b2 + H * b3)) <= 0.1 * Ms) return 0.0;  // the plateau of M()
+    return b1 + H * (2.0 * b2 + 3.0 * b3 * H);
+  }
   return -cm1 / (H * H);
 }
 
@@ -100,8 +109,12 @@ double solve_demag(const MagnetizationCurve &curve, double H, double N, double t
     const double dg = 1.0 + N * curve.dMdH(H - N * M);
     double next = M - g / dg;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket
+    // Converged to round-off: the residual g carries the rounding of H - N M
+    // times f', which can exceed tol * M, so also stop once the update is at
+    // the last bits of M (or the bracket has collapsed).
+    const bool done = std::fabs(next - M) <= 4e-16 * scale;
     M = next;
-    if (hi - lo <= 1e-16 * scale) break;
+    if (done) break;
   }
   if (iterations) *iterations = it;
   return M;
