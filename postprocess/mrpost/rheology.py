@@ -1,0 +1,330 @@
+"""Flow curves: steady stress per run, Bingham fit, off-state viscosity, Mason number, tau*.
+
+* Bingham fit tau = tau0 + eta0 * gamma_dot by weighted least squares
+  (``scipy.optimize.curve_fit`` with the per-point error bars as ``sigma``). With
+  ``absolute_sigma=True`` (default) the parameter covariance comes from the error bars
+  themselves; chi^2/dof is reported so that inconsistent error bars are visible; with
+  ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given).
+* Off-state viscosity: eta_off from tau_off = eta_off * gamma_dot (weighted, through the
+  origin), and the effective viscosity tau/gamma_dot of each point.
+* Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7) and relative stress
+  tau* = tau_on / tau_off at the same shear rate, with propagated errors.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from dataclasses import dataclass, asdict
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+from scipy.optimize import curve_fit
+from scipy import stats as _sst
+
+from .constants import MU0, M_SAT, ETA_WATER
+from . import io as _io
+from .stats import steady_state
+
+
+# ------------------------------------------------------------------------------------------
+# fits
+# ------------------------------------------------------------------------------------------
+
+
+@dataclass
+class BinghamFit:
+    tau0: float
+    tau0_err: float
+    eta0: float
+    eta0_err: float
+    cov: np.ndarray
+    chi2: float
+    dof: int
+    n: int
+    weighted: bool
+
+    @property
+    def chi2_red(self) -> float:
+        return self.chi2 / self.dof if self.dof > 0 else float("nan")
+
+    @property
+    def p_value(self) -> float:
+        return float(_sst.chi2.sf(self.chi2, self.dof)) if self.dof > 0 and self.weighted else float("nan")
+
+    @property
+    def corr(self) -> float:
+        return float(self.cov[0, 1] / math.sqrt(self.cov[0, 0] * self.cov[1, 1])) if self.cov[0, 0] > 0 and self.cov[1, 1] > 0 else float("nan")
+
+    def __call__(self, gamma_dot):
+        return self.tau0 + self.eta0 * np.asarray(gamma_dot, float)
+
+    def band(self, gamma_dot) -> np.ndarray:
+        """1-sigma uncertainty of the fitted line at ``gamma_dot``."""
+        g = np.asarray(gamma_dot, float)
+        return np.sqrt(self.cov[0, 0] + 2 * g * self.cov[0, 1] + g * g * self.cov[1, 1])
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["cov"] = self.cov.tolist()
+        d["chi2_red"] = self.chi2_red
+        d["p_value"] = self.p_value
+        d["corr"] = self.corr
+        return d
+
+
+def _line(g, a, b):
+    return a + b * g
+
+
+def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True, scale: bool = False) -> BinghamFit:
+    """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot.
+
+    ``tau_err``: per-point standard errors (NaN/zero entries are replaced by the median of the
+    positive ones). Without errors the fit is unweighted and the covariance is estimated from
+    the residuals.
+    """
+    g = np.asarray(gamma_dot, float)
+    t = np.asarray(tau, float)
+    ok = np.isfinite(g) & np.isfinite(t)
+    g, t = g[ok], t[ok]
+    if len(g) < 2:
+        raise ValueError(f"bingham_fit: need at least 2 points, got {len(g)}")
+    if len(np.unique(g)) < 2:
+        raise ValueError("bingham_fit: need at least 2 distinct shear rates")
+    sigma = None
+    weighted = False
+    if tau_err is not None:
+        e = np.asarray(tau_err, float)[ok]
+        pos = np.isfinite(e) & (e > 0)
+        if pos.any():
+            e = np.where(pos, e, np.median(e[pos]))
+            sigma = e
+            weighted = True
+    # linear model: initial guess from unweighted polyfit
+    b0, a0 = np.polyfit(g, t, 1)
+    if len(g) == 2:
+        # exact line; propagate errors analytically
+        popt = np.array([a0, b0])
+        if sigma is not None:
+            J = np.array([[g[1] / (g[1] - g[0]), -g[0] / (g[1] - g[0])], [-1 / (g[1] - g[0]), 1 / (g[1] - g[0])]])
+            cov = J @ np.diag(sigma ** 2) @ J.T
+        else:
+            cov = np.full((2, 2), np.nan)
+        chi2 = 0.0
+    else:
+        use_abs = weighted and absolute_sigma and not scale
+        popt, cov = curve_fit(_line, g, t, p0=[a0, b0], sigma=sigma, absolute_sigma=use_abs)
+        r = t - _line(g, *popt)
+        chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r ** 2))
+    perr = np.sqrt(np.diag(cov))
+    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]), eta0_err=float(perr[1]),
+                      cov=np.asarray(cov, float), chi2=chi2, dof=len(g) - 2, n=len(g), weighted=weighted)
+
+
+@dataclass
+class NewtonFit:
+    eta: float
+    eta_err: float
+    chi2: float
+    dof: int
+    n: int
+
+    def to_dict(self):
+        return asdict(self)
+
+
+def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> NewtonFit:
+    """Weighted fit of tau = eta * gamma_dot (through the origin): the off-state viscosity."""
+    g = np.asarray(gamma_dot, float)
+    t = np.asarray(tau, float)
+    ok = np.isfinite(g) & np.isfinite(t)
+    g, t = g[ok], t[ok]
+    if len(g) < 1:
+        raise ValueError("newtonian_fit: no points")
+    sigma = None
+    if tau_err is not None:
+        e = np.asarray(tau_err, float)[ok]
+        pos = np.isfinite(e) & (e > 0)
+        if pos.any():
+            sigma = np.where(pos, e, np.median(e[pos]))
+    if len(g) == 1:
+        eta = t[0] / g[0]
+        err = (sigma[0] / g[0]) if sigma is not None else float("nan")
+        return NewtonFit(float(eta), float(err), 0.0, 0, 1)
+    popt, cov = curve_fit(lambda x, k: k * x, g, t, p0=[t.mean() / g.mean() if g.mean() else 0.0], sigma=sigma,
+                          absolute_sigma=sigma is not None and absolute_sigma)
+    r = t - popt[0] * g
+    chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r ** 2))
+    return NewtonFit(float(popt[0]), float(np.sqrt(cov[0, 0])), chi2, len(g) - 1, len(g))
+
+
+# ------------------------------------------------------------------------------------------
+# dimensionless numbers
+# ------------------------------------------------------------------------------------------
+
+
+def mason_number(gamma_dot, eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0):
+    """Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7). M in A/m (default M_sat; the
+    paper's field gives M = 0.998 M_sat)."""
+    return eta_f * np.asarray(gamma_dot, float) / (MU0 * mu_r * M * M)
+
+
+def relative_stress(tau_on, tau_on_err, tau_off, tau_off_err):
+    """tau* = tau_on / tau_off and its propagated error (NaN where tau_off <= 0)."""
+    on = np.asarray(tau_on, float)
+    off = np.asarray(tau_off, float)
+    eon = np.asarray(tau_on_err, float)
+    eoff = np.asarray(tau_off_err, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(off > 0, on / off, np.nan)
+        e = np.abs(r) * np.sqrt((eon / on) ** 2 + (eoff / off) ** 2)
+    return r, e
+
+
+# ------------------------------------------------------------------------------------------
+# collecting flow-curve points
+# ------------------------------------------------------------------------------------------
+
+
+def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "time",
+                          stress_name: str = "stress.txt", **steady_kw) -> _io.RunPoint:
+    """Steady stress of one run folder (``params.json`` + ``stress.txt``)."""
+    folder = os.fspath(folder)
+    params = _io.read_params(folder)
+    table = _io.read_ave_time(os.path.join(folder, stress_name))
+    y = table[column]
+    t = table[time_column] if time_column in table else None
+    res = steady_state(y, t=t, **steady_kw)
+    V = _io.param_lookup(params, "V", "vwall", "v_wall", "wall_speed")
+    Lz = _io.param_lookup(params, "Lz", "gap", "h")
+    gd = _io.param_lookup(params, "gamma_dot", "gdot", "shear_rate")
+    if not isinstance(gd, float) or not np.isfinite(gd):
+        if "gdot" in table:
+            gd = float(np.nanmean(table["gdot"]))
+        elif isinstance(V, float) and isinstance(Lz, float) and Lz:
+            gd = V / Lz
+        else:
+            gd = float("nan")
+    fld = None
+    for key in ("field", "field_on", "H_on"):
+        v = _io.param_lookup(params, key, default=None)
+        if v is not None:
+            fld = _io._field_label(v)
+            break
+    if fld is None:
+        for key in ("H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
+            v = _io.param_lookup(params, key, default=None)
+            if v is not None:
+                fld = _io._field_label(v)
+                break
+    if fld is None:
+        fld = "on"
+    status = "ok" if (res.converged and res.transient_ok) else "unconverged"
+    return _io.RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld,
+                        V=V if isinstance(V, float) else float("nan"),
+                        Lz=Lz if isinstance(Lz, float) else float("nan"), gamma_dot=float(gd),
+                        tau=res.mean, tau_err=res.err, n_blocks=res.n_blocks, t_transient=res.t_transient,
+                        status=status, params=params)
+
+
+def collect_points(sources: Sequence, column: str = "tau_up", progress=None, **kw) -> List[_io.RunPoint]:
+    """Flow-curve points from sweep CSVs, run folders or folders of run folders.
+
+    A folder holding a sweep CSV is read from the CSV (run folders below it then only add
+    their ``params.json``); otherwise each run folder is analysed with
+    :func:`point_from_run_folder`.
+    """
+    pts: List[_io.RunPoint] = []
+    for src in sources:
+        src = os.fspath(src)
+        if os.path.isfile(src):
+            pts.extend(_io.read_sweep_csv(src))
+            continue
+        csvp = _io.find_sweep_csv(src)
+        if csvp is not None:
+            sub = _io.read_sweep_csv(csvp)
+            for p in sub:
+                d = os.path.join(src, p.run)
+                if p.run and os.path.isdir(d):
+                    p.params = _io.read_params(d)
+            pts.extend(sub)
+            continue
+        folders = _io.find_run_folders(src)
+        if not folders:
+            raise FileNotFoundError(f"{src}: neither a sweep CSV nor run folders (params.json + stress.txt)")
+        for i, f in enumerate(folders):
+            if progress:
+                progress(f"[{i + 1}/{len(folders)}] {f}")
+            pts.append(point_from_run_folder(f, column=column, **kw))
+    return pts
+
+
+@dataclass
+class FlowCurve:
+    on: List[_io.RunPoint]
+    off: List[_io.RunPoint]
+    fit_on: Optional[BinghamFit]
+    fit_off: Optional[BinghamFit]
+    newton_off: Optional[NewtonFit]
+    eta_f: float
+    M: float
+    mu_r: float
+    pairs: List[dict]  # matched on/off points: gamma_dot, Ma, tau_star, tau_star_err
+    skipped: List[_io.RunPoint]
+
+    def to_dict(self) -> dict:
+        def pl(ps):
+            return [{k: v for k, v in asdict(p).items() if k != "params"} for p in ps]
+        return {"eta_f": self.eta_f, "M": self.M, "mu_r": self.mu_r,
+                "fit_on": self.fit_on.to_dict() if self.fit_on else None,
+                "fit_off": self.fit_off.to_dict() if self.fit_off else None,
+                "newton_off": self.newton_off.to_dict() if self.newton_off else None,
+                "on": pl(self.on), "off": pl(self.off), "pairs": self.pairs,
+                "skipped": [p.run for p in self.skipped]}
+
+
+def _arr(ps, name):
+    return np.array([getattr(p, name) for p in ps], float)
+
+
+def flow_curve(points: Sequence[_io.RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
+               carrier: bool = False, absolute_sigma: bool = True, rtol: float = 1e-6) -> FlowCurve:
+    """Analyse a set of steady points: Bingham fits on/off, off-state viscosity, Ma, tau*.
+
+    ``carrier``: add the carrier's own stress eta_f*gamma_dot to every tau before fitting
+    (the wall contact stress leaves it out, MODEL.md §7).
+    """
+    good = [p for p in points if p.ok]
+    skipped = [p for p in points if not p.ok]
+    if carrier:
+        import copy
+        good = [copy.copy(p) for p in good]
+        for p in good:
+            p.tau = p.tau + eta_f * p.gamma_dot
+    on = sorted([p for p in good if p.field == "on"], key=lambda p: p.gamma_dot)
+    off = sorted([p for p in good if p.field == "off"], key=lambda p: p.gamma_dot)
+
+    def fit(ps):
+        if len({p.gamma_dot for p in ps}) < 2:
+            return None
+        return bingham_fit(_arr(ps, "gamma_dot"), _arr(ps, "tau"), _arr(ps, "tau_err"), absolute_sigma=absolute_sigma)
+
+    fit_on, fit_off = fit(on), fit(off)
+    newton = newtonian_fit(_arr(off, "gamma_dot"), _arr(off, "tau"), _arr(off, "tau_err")) if off else None
+    pairs = []
+    for p in on:
+        match = [q for q in off if math.isclose(q.gamma_dot, p.gamma_dot, rel_tol=rtol)
+                 and (not np.isfinite(p.Lz) or not np.isfinite(q.Lz) or math.isclose(p.Lz, q.Lz, rel_tol=rtol))]
+        if not match:
+            continue
+        q = match[0]
+        ts, te = relative_stress(p.tau, p.tau_err, q.tau, q.tau_err)
+        if not np.isfinite(ts):
+            warnings.warn(f"tau_off <= 0 at gamma_dot={p.gamma_dot:g} (run {q.run}): tau* undefined; "
+                          "consider --carrier to include the carrier stress")
+        pairs.append({"gamma_dot": p.gamma_dot, "Ma": float(mason_number(p.gamma_dot, eta_f, M, mu_r)),
+                      "tau_on": p.tau, "tau_on_err": p.tau_err, "tau_off": q.tau, "tau_off_err": q.tau_err,
+                      "tau_star": float(ts), "tau_star_err": float(te), "run_on": p.run, "run_off": q.run})
+    return FlowCurve(on, off, fit_on, fit_off, newton, eta_f, M, mu_r, pairs, skipped)

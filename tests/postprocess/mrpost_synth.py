@@ -1,0 +1,127 @@
+"""Synthetic data for the mrpost tests (fixed seeds, known answers). Named uniquely so that it
+cannot clash with other test helpers on sys.path."""
+
+import json
+import os
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PKG = os.path.join(HERE, "..", "..", "postprocess")
+try:  # installed (pip install -e postprocess) or PYTHONPATH=postprocess
+    import mrpost  # noqa: F401
+except ImportError:  # pragma: no cover
+    sys.path.insert(0, os.path.abspath(PKG))
+
+from mrpost import io as mio  # noqa: E402
+from mrpost.stats import ar1  # noqa: E402
+
+R_P = 2e-6  # MR particle radius
+R_W = 2.5e-6  # wall sphere radius
+
+# synthetic flow curve: known Bingham parameters
+TAU0_ON, ETA0_ON = 400.0, 0.05  # Pa, Pa s
+ETA_OFF = 0.004  # Pa s
+LZ = 69.6e-6
+SPEEDS = [0.07, 0.21, 0.35, 0.49]
+
+
+def dump_text(frames, columns, boundary="pp ff ff"):
+    """Hand-written LAMMPS dump text (independent of mrpost.io.write_dump).
+
+    frames: list of (timestep, box (3x2), dict column -> array)."""
+    out = []
+    for ts, box, data in frames:
+        n = len(next(iter(data.values())))
+        out.append(f"ITEM: TIMESTEP\n{ts}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS {boundary}\n")
+        for d in range(3):
+            out.append(f"{box[d][0]:.10e} {box[d][1]:.10e}\n")
+        out.append("ITEM: ATOMS " + " ".join(columns) + "\n")
+        for i in range(n):
+            vals = []
+            for c in columns:
+                v = data[c][i]
+                vals.append(str(int(v)) if c in ("id", "type") else repr(float(v)))
+            out.append(" ".join(vals) + "\n")
+    return "".join(out)
+
+
+def couette_frame(n_chain=8, tilt_deg=0.0, x0=32.5e-6, with_walls=True, lx=60e-6, ly=10e-6, lz=None, seed=0):
+    """A shear cell: wall spheres (types 2, 3) at z=0 and z=lz, one chain of type-1 particles
+    from the lower wall upwards, plus some isolated particles. Returns (box, data dict)."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    if lz is None:
+        lz = 2 * R_W + 2 * R_P * n_chain * np.cos(np.radians(tilt_deg)) + 0.5e-6
+    if with_walls:
+        for zc, t in ((0.0, 2), (lz, 3)):
+            for ix in range(int(lx / (2 * R_W))):
+                for iy in range(int(ly / (2 * R_W))):
+                    rows.append((t, (ix + 0.5) * 2 * R_W, (iy + 0.5) * 2 * R_W, zc, R_W))
+    th = np.radians(tilt_deg)
+    z0 = R_W + R_P  # touching the lower wall sphere top
+    for k in range(n_chain):
+        rows.append((1, x0 + k * 2 * R_P * np.sin(th), 7.5e-6, z0 + k * 2 * R_P * np.cos(th), R_P))
+    # isolated particles far from everything
+    for k in range(3):
+        rows.append((1, 5e-6 + 8e-6 * k, 2.5e-6, lz / 2 + rng.uniform(-1e-6, 1e-6), R_P))
+    rows = np.array(rows)
+    n = len(rows)
+    data = {"id": np.arange(1, n + 1, dtype=float), "type": rows[:, 0], "x": rows[:, 1], "y": rows[:, 2],
+            "z": rows[:, 3], "radius": rows[:, 4],
+            "vx": rng.normal(size=n), "vy": rng.normal(size=n), "vz": rng.normal(size=n),
+            "f_mag[1]": np.zeros(n), "f_mag[2]": np.zeros(n), "f_mag[3]": np.where(rows[:, 0] == 1, 3.0e-11, 0.0)}
+    box = np.array([[0.0, lx], [0.0, ly], [-R_W, lz + R_W]])
+    return box, data
+
+
+DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "f_mag[1]", "f_mag[2]", "f_mag[3]"]
+
+
+def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=1.0):
+    """ave/time rows: a transient ramp then AR(1) noise around tau."""
+    noise = 0.05 * abs(tau) + 1.0 if noise is None else noise
+    y = tau + ar1(n, phi, noise, seed=seed)
+    y[:transient] = tau * np.linspace(0.0, 1.0, transient) + y[:transient] - tau
+    steps = 1000 * np.arange(1, n + 1)
+    t = steps * 1e-9
+    Lx, Ly = 125e-6, 25e-6
+    fx_up = y * Lx * Ly
+    cols = ["TimeStep", "v_time", "v_Fx_up", "v_Fz_up", "v_Fx_lo", "v_Fz_lo", "v_tau_up", "v_tau_lo", "v_gdot"]
+    data = np.column_stack([steps, t, fx_up, 0 * y, -fx_up, 0 * y, y, y, np.full(n, gdot)])
+    return cols, data
+
+
+def make_sweep(root, seed=1, with_dump=True):
+    """A small synthetic sweep folder: run folders (params.json + stress.txt), sweep.csv, and
+    a dump in one run. Returns the list of RunPoint written to the CSV."""
+    os.makedirs(root, exist_ok=True)
+    pts = []
+    rng = np.random.default_rng(seed)
+    k = 0
+    for field in ("on", "off"):
+        for V in SPEEDS:
+            gd = V / LZ
+            tau = TAU0_ON + ETA0_ON * gd if field == "on" else ETA_OFF * gd
+            name = f"run_{field}_V{V:g}"
+            d = os.path.join(root, name)
+            os.makedirs(d, exist_ok=True)
+            with open(os.path.join(d, "params.json"), "w") as fh:
+                json.dump({"V": V, "Lz": LZ, "field": field, "H": 7957.7 if field == "on" else 0.0, "seed": k}, fh)
+            cols, data = stress_series(tau, seed=100 + k, gdot=gd)
+            mio.write_ave_time(os.path.join(d, "stress.txt"), cols, data, fix_id="stress")
+            err = 0.02 * tau + 0.5
+            pts.append(mio.RunPoint(name, field, V, LZ, gd, tau + rng.normal(0, err), err, 16, 1.5e-4, "ok"))
+            k += 1
+    pts.append(mio.RunPoint("run_broken", "on", 0.6, LZ, 0.6 / LZ, float("nan"), float("nan"), 0, float("nan"), "failed"))
+    mio.write_sweep_csv(os.path.join(root, "sweep.csv"), pts)
+    if with_dump:
+        frames = []
+        for i, tilt in enumerate((0.0, 10.0, 20.0)):
+            box, data = couette_frame(n_chain=8, tilt_deg=tilt, lz=2 * R_W + 16 * R_P + 0.1e-6)
+            frames.append((1000 * i, box, data))
+        with open(os.path.join(root, pts[0].run, "particles.dump"), "w") as fh:
+            fh.write(dump_text(frames, DUMP_COLUMNS))
+    return pts
+

@@ -1,0 +1,109 @@
+"""Bingham fits with known answers; Mason number; tau*; flow curve from a sweep."""
+
+import numpy as np
+import pytest
+
+from mrpost.constants import MU0, M_SAT
+from mrpost import io as mio
+from mrpost.rheology import bingham_fit, collect_points, flow_curve, mason_number, newtonian_fit, relative_stress
+
+import mrpost_synth as C
+
+
+def noisy_line(tau0, eta0, seed, n=8, rel=0.03):
+    g = np.linspace(1000, 8000, n)
+    err = rel * (tau0 + eta0 * g) + 1.0
+    rng = np.random.default_rng(seed)
+    return g, tau0 + eta0 * g + rng.normal(0, err), err
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_bingham_recovers_parameters(seed):
+    g, t, e = noisy_line(400.0, 0.05, seed)
+    fit = bingham_fit(g, t, e)
+    assert fit.weighted and fit.dof == 6
+    assert abs(fit.tau0 - 400.0) < 3 * fit.tau0_err
+    assert abs(fit.eta0 - 0.05) < 3 * fit.eta0_err
+    assert 0 < fit.tau0_err < 100 and 0 < fit.eta0_err < 0.02
+    assert fit.chi2_red < 4
+
+
+def test_bingham_reported_errors_are_honest():
+    """Over many noise draws the fitted parameters scatter by the reported sigma and are unbiased."""
+    est, errs = [], []
+    for seed in range(300):
+        g, t, e = noisy_line(400.0, 0.05, 1000 + seed)
+        f = bingham_fit(g, t, e)
+        est.append((f.tau0, f.eta0))
+        errs.append((f.tau0_err, f.eta0_err))
+    est, errs = np.array(est), np.array(errs)
+    np.testing.assert_allclose(est.std(axis=0), errs.mean(axis=0), rtol=0.15)
+    assert np.all(np.abs(est.mean(axis=0) - [400.0, 0.05]) < 4 * errs.mean(axis=0) / np.sqrt(300))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_newtonian_data_gives_zero_yield_stress(seed):
+    g, t, e = noisy_line(0.0, 0.004, 50 + seed, rel=0.05)
+    fit = bingham_fit(g, t, e)
+    assert abs(fit.tau0) < 3 * fit.tau0_err
+    nf = newtonian_fit(g, t, e)
+    assert abs(nf.eta - 0.004) < 3 * nf.eta_err
+
+
+def test_bingham_fit_detects_a_real_yield_stress():
+    g, t, e = noisy_line(50.0, 0.004, 7, rel=0.01)
+    fit = bingham_fit(g, t, e)
+    assert fit.tau0 > 5 * fit.tau0_err
+
+
+def test_bingham_unweighted_and_errors():
+    g = np.array([1.0, 2.0, 3.0, 4.0])
+    fit = bingham_fit(g, 2.0 + 3.0 * g + np.array([0.1, -0.1, -0.1, 0.1]))
+    assert not fit.weighted
+    assert fit.tau0 == pytest.approx(2.0, abs=0.3) and fit.eta0 == pytest.approx(3.0, abs=0.1)
+    with pytest.raises(ValueError):
+        bingham_fit([1.0, 1.0], [2.0, 3.0])
+
+
+def test_mason_number_and_tau_star():
+    ma = mason_number(7000.0, eta_f=1e-3, M=M_SAT)
+    assert ma == pytest.approx(1e-3 * 7000.0 / (4e-7 * np.pi * M_SAT ** 2))
+    assert mason_number(1.0, M=2.0, mu_r=2.0) == pytest.approx(1e-3 / (MU0 * 8.0))
+    r, e = relative_stress(100.0, 3.0, 10.0, 0.4)
+    assert r == pytest.approx(10.0)
+    assert e == pytest.approx(10.0 * np.hypot(0.03, 0.04))
+    r, e = relative_stress(100.0, 3.0, 0.0, 0.1)
+    assert np.isnan(r)
+
+
+def test_flow_curve_from_sweep_csv(tmp_path):
+    root = tmp_path / "sw"
+    C.make_sweep(str(root), with_dump=False)
+    pts = collect_points([str(root / "sweep.csv")])
+    fc = flow_curve(pts)
+    assert len(fc.on) == 4 and len(fc.off) == 4 and len(fc.skipped) == 1
+    assert abs(fc.fit_on.tau0 - C.TAU0_ON) < 3 * fc.fit_on.tau0_err
+    assert abs(fc.fit_on.eta0 - C.ETA0_ON) < 3 * fc.fit_on.eta0_err
+    assert abs(fc.newton_off.eta - C.ETA_OFF) < 3 * fc.newton_off.eta_err
+    assert len(fc.pairs) == 4
+    p = fc.pairs[0]
+    assert p["Ma"] == pytest.approx(float(mason_number(p["gamma_dot"])))
+    assert p["tau_star"] == pytest.approx(p["tau_on"] / p["tau_off"])
+    fc2 = flow_curve(pts, carrier=True)
+    assert fc2.fit_on.eta0 == pytest.approx(fc.fit_on.eta0 + 1e-3, rel=1e-6)
+
+
+def test_flow_curve_from_run_folders(tmp_path):
+    """Each run's stress series is analysed (MSER + blocking): the steady values fit the
+    synthetic Bingham law within the errors."""
+    root = tmp_path / "sw"
+    C.make_sweep(str(root), with_dump=False)
+    (root / "sweep.csv").unlink()
+    pts = collect_points([str(root)])
+    assert len(pts) == 8
+    for p in pts:
+        exact = C.TAU0_ON + C.ETA0_ON * p.gamma_dot if p.field == "on" else C.ETA_OFF * p.gamma_dot
+        assert abs(p.tau - exact) < 4 * p.tau_err, (p.run, p.tau, p.tau_err, exact)
+        assert p.t_transient > 0
+    fc = flow_curve(pts)
+    assert abs(fc.fit_on.tau0 - C.TAU0_ON) < 3 * fc.fit_on.tau0_err
