@@ -130,12 +130,18 @@ void FixMRFaxen::flow(MR::CouetteFlow &c, double &eta)
     c.vhi[k] = vhi_[k].value(lmp);
   }
   c.vort = vort_;
-  if (!(eta > 0.0)) MR_FAIL(lmp, "%s: viscosity must be > 0, got %g", STYLE, eta);
+  // values may come from variables: say when
+  const bigint step = update->ntimestep;
+  if (!(eta > 0.0))
+    MR_FAIL(lmp, "%s: viscosity must be > 0, got %g%s%s at step " BIGINT_FORMAT, STYLE, eta,
+            eta_.is_variable() ? " from v_" : "", eta_.is_variable() ? eta_.text() : "", step);
   if (!(c.zlo < c.zhi))
-    MR_FAIL(lmp, "%s: couette needs zlo < zhi, got zlo %g zhi %g", STYLE, c.zlo, c.zhi);
+    MR_FAIL(lmp, "%s: couette needs zlo < zhi, got zlo %g zhi %g at step " BIGINT_FORMAT, STYLE,
+            c.zlo, c.zhi, step);
   if (c.vlo[2] != 0.0 || c.vhi[2] != 0.0)
     MR_FAIL(lmp, "%s: couette wall velocities must have z-component 0 (squeeze flow is not "
-            "modelled), got vlo z %g vhi z %g", STYLE, c.vlo[2], c.vhi[2]);
+            "modelled), got vlo z %g vhi z %g at step " BIGINT_FORMAT, STYLE, c.vlo[2],
+            c.vhi[2], step);
 }
 
 void FixMRFaxen::setup(int vflag)

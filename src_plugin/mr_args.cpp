@@ -1,6 +1,7 @@
 #include "mr_args.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -28,8 +29,15 @@ void fail(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
 
 const char *value_of(LAMMPS *lmp, const char *style, int narg, char **arg, int iarg, int offset)
 {
-  if (iarg + offset >= narg)
-    MR_FAIL(lmp, "%s: keyword '%s' is missing its value", style, arg[iarg]);
+  if (iarg + offset >= narg) {
+    // name the keyword with the words of it that are there ("model linear")
+    char kw[256] = "";
+    for (int k = iarg; k < iarg + offset && k < narg; ++k) {
+      if (k > iarg) strncat(kw, " ", sizeof(kw) - strlen(kw) - 1);
+      strncat(kw, arg[k], sizeof(kw) - strlen(kw) - 1);
+    }
+    MR_FAIL(lmp, "%s: keyword '%s' is missing its value", style, kw);
+  }
   return arg[iarg + offset];
 }
 
@@ -38,8 +46,8 @@ double parse_number(LAMMPS *lmp, const char *style, const char *kw, const char *
   char *end = 0;
   errno = 0;
   const double v = strtod(str, &end);
-  if (end == str || *end != '\0' || errno == ERANGE || v != v)
-    MR_FAIL(lmp, "%s: keyword '%s' expects a number, got '%s'", style, kw, str);
+  if (end == str || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+    MR_FAIL(lmp, "%s: keyword '%s' expects a finite number, got '%s'", style, kw, str);
   return v;
 }
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-import conftest
+import mrharness as conftest
 
 KERNEL_TESTS = Path(conftest.BINARY).parent / "mr_kernel_tests"
 

@@ -9,7 +9,7 @@ itself must add nothing to that: it is compared with `run N` + `run N` to round-
 import numpy as np
 import pytest
 
-from conftest import read_dump, run_lmp, vec
+from mrharness import read_dump, run_lmp, vec
 
 N = 400
 TORQUE = "no"

@@ -1,0 +1,153 @@
+"""Shared harness: run liggghts-mr on a script, read its dumps and logs.
+
+Import it as `mrharness` (not through `conftest`: tests/postprocess has a conftest too, and
+the name would be ambiguous when the whole suite is collected)."""
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+BINARY = Path(os.environ.get("MR_LIGGGHTS", ROOT / "build" / "liggghts-mr"))
+MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
+
+
+class Run:
+    """Result of one liggghts-mr run."""
+
+    def __init__(self, proc, workdir):
+        self.returncode = proc.returncode
+        self.stdout = proc.stdout
+        self.stderr = proc.stderr
+        self.dir = Path(workdir)
+
+    @property
+    def output(self):
+        return self.stdout + self.stderr
+
+    def error_message(self):
+        """The text of the first 'ERROR' line LIGGGHTS printed, or ''."""
+        m = re.search(r"ERROR(?: on proc \d+)?: (.*)", self.output)
+        return m.group(1) if m else ""
+
+    def warnings(self):
+        return re.findall(r"WARNING: (.*)", self.output)
+
+    def thermo(self):
+        """The last thermo block as a dict of column name -> numpy array."""
+        lines = self.output.splitlines()
+        blocks = []
+        for k, line in enumerate(lines):
+            if line.split()[:1] == ["Step"]:
+                names = line.split()
+                rows = []
+                for row in lines[k + 1:]:
+                    parts = row.split()
+                    if len(parts) != len(names):
+                        break
+                    try:
+                        rows.append([float(p) for p in parts])
+                    except ValueError:
+                        break
+                blocks.append((names, np.array(rows)))
+        assert blocks, "no thermo output:\n" + self.output[-2000:]
+        names, data = blocks[-1]
+        return {n: data[:, i] for i, n in enumerate(names)}
+
+
+def run_lmp(script, workdir, np_=1, variables=None, timeout=600, check=True):
+    """Write `script` to workdir/in.test and run it (np_ > 1: under mpirun)."""
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.test").write_text(script)
+    # line-buffered: error->one ends in MPI_Abort, which would drop a full buffer
+    cmd = ["stdbuf", "-oL", str(BINARY), "-in", "in.test", "-log", "log.liggghts"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", k, str(v)]
+    if np_ > 1:
+        cmd = MPIRUN + ["-np", str(np_)] + cmd
+    # errors="replace": LIGGGHTS 3.8's Error::all sometimes prints a "tip" through a
+    # dangling pointer, i.e. stray bytes after the ERROR line
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, errors="replace",
+                          timeout=timeout)
+    run = Run(proc, workdir)
+    if check and run.returncode != 0:
+        raise AssertionError(f"liggghts-mr failed ({run.returncode}):\n{run.output[-3000:]}")
+    return run
+
+
+def read_dump(path):
+    """All frames of a LIGGGHTS text dump: list of (timestep, {column: array}),
+    rows sorted by atom id."""
+    frames = []
+    lines = Path(path).read_text().splitlines()
+    k = 0
+    while k < len(lines):
+        assert lines[k].startswith("ITEM: TIMESTEP"), lines[k]
+        step = int(lines[k + 1])
+        n = int(lines[k + 3])
+        box = [[float(v) for v in lines[k + 5 + d].split()[:2]] for d in range(3)]
+        cols = lines[k + 8].split()[2:]
+        data = np.array([[float(v) for v in lines[k + 9 + i].split()] for i in range(n)])
+        data = data.reshape(n, len(cols))
+        d = {c: data[:, i] for i, c in enumerate(cols)}
+        if "id" in d:
+            order = np.argsort(d["id"])
+            d = {c: v[order] for c, v in d.items()}
+        d["_box"] = np.array(box)
+        frames.append((step, d))
+        k += 9 + n
+    return frames
+
+
+def vec(frame, prefix):
+    """Columns prefix[1..3] or prefix x/y/z of a dump frame as an (n,3) array."""
+    if prefix + "[1]" in frame:
+        return np.column_stack([frame[f"{prefix}[{i}]"] for i in (1, 2, 3)])
+    return np.column_stack([frame[prefix + c] for c in "xyz"])
+
+
+@pytest.fixture(scope="session")
+def binary():
+    if not BINARY.exists():
+        pytest.fail(f"{BINARY} not built; run scripts/setup.sh")
+    return BINARY
+
+
+@pytest.fixture(scope="session")
+def have_mpirun():
+    return shutil.which("mpirun") is not None
+
+
+# The granular boilerplate most tests share: SI units, iron spheres, Hertz.
+GRANULAR_HEADER = """\
+atom_style      granular
+atom_modify     map array
+boundary        {boundary}
+newton          {newton}
+communicate     single vel yes
+units           si
+hard_particles  yes
+region          box block {xlo} {xhi} {ylo} {yhi} {zlo} {zhi} units box
+create_box      {ntypes} box
+neighbor        {skin} bin
+neigh_modify    delay 0
+fix m1 all property/global youngsModulus peratomtype {E}
+fix m2 all property/global poissonsRatio peratomtype {nu}
+fix m3 all property/global coefficientRestitution peratomtypepair {ntypes} {cor}
+fix m4 all property/global coefficientFriction peratomtypepair {ntypes} {mu}
+"""
+
+
+def granular_header(box=(-20e-6, 20e-6, -20e-6, 20e-6, -20e-6, 20e-6), boundary="p f f",
+                    newton="off", ntypes=1, skin=1e-6):
+    xlo, xhi, ylo, yhi, zlo, zhi = box
+    n2 = ntypes * ntypes
+    return GRANULAR_HEADER.format(
+        boundary=boundary, newton=newton, xlo=xlo, xhi=xhi, ylo=ylo, yhi=yhi, zlo=zlo, zhi=zhi,
+        ntypes=ntypes, skin=skin, E=" ".join(["200e9"] * ntypes), nu=" ".join(["0.29"] * ntypes),
+        cor=" ".join(["0.8"] * n2), mu=" ".join(["0.03"] * n2))

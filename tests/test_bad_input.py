@@ -1,0 +1,228 @@
+"""Bad input to the mr/ styles: every case must stop liggghts-mr with a LIGGGHTS
+`ERROR:` whose message names the style, the keyword and the offending value."""
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def _harness():
+    """tests/conftest.py by path: when the whole suite is collected, the name
+    `conftest` may be bound to tests/postprocess/conftest.py instead."""
+    name = "mr_tests_harness"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(
+            name, Path(__file__).resolve().with_name("conftest.py"))
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[name]
+
+
+conftest = _harness()
+granular_header = conftest.granular_header
+
+
+def run_lmp(script, workdir, check=True):
+    """conftest.run_lmp, but decoding the output leniently: LIGGGHTS 3.8's
+    Error::all prints, one time in ten, a "tip of the day" through a dangling
+    pointer (error_special.h returns c_str() of a destroyed std::string), which
+    may be any bytes."""
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / "in.test").write_text(script)
+    proc = subprocess.run([str(conftest.BINARY), "-in", "in.test", "-log", "log.liggghts"],
+                          cwd=workdir, capture_output=True, text=True, errors="replace",
+                          timeout=120)
+    run = conftest.Run(proc, workdir)
+    if check and run.returncode != 0:
+        raise AssertionError(f"liggghts-mr failed ({run.returncode}):\n{run.output[-3000:]}")
+    return run
+
+FIELD = "fix mag all mr/magnetize field 0 0 7957.747"
+PAIR = ("pair_style hybrid/overlay gran model hertz tangential history mr/dipole\n"
+        "pair_coeff * * gran\npair_coeff * * mr/dipole")
+FAXEN = ("fix drag all mr/faxen viscosity 1e-3 couette zlo -20e-6 zhi 20e-6 "
+         "vlo 0.1 0 0 vhi 0 0 0")
+COUETTE = "couette zlo -20e-6 zhi 20e-6 vlo 0.1 0 0 vhi 0 0 0"
+
+
+def granular(pair=PAIR, fixes=(FIELD, FAXEN), pre="", nsteps=2):
+    """Two iron spheres with Hertz + mr/dipole + mr/faxen; parts replaceable;
+    `pre`: commands after the atoms exist, before the fixes."""
+    lines = [granular_header(boundary="p p f"), pair,
+             "create_atoms 1 single 0 0 -3e-6 units box",
+             "create_atoms 1 single 0 0 3e-6 units box",
+             "set group all diameter 4e-6 density 7500", pre,
+             "fix integ all nve/sphere", *fixes,
+             "timestep 2e-10", f"run {nsteps}"]
+    return "\n".join(lines) + "\n"
+
+
+def atomic(pair, fixes):
+    """atom_style atomic: no radius, omega or torque (sorting off: no pair cutoff)."""
+    return "\n".join([
+        "atom_style atomic", "atom_modify map array sort 0 0", "boundary p p p", "units si",
+        "region box block -2e-5 2e-5 -2e-5 2e-5 -2e-5 2e-5 units box",
+        "create_box 1 box", "mass 1 2.5e-13",
+        "create_atoms 1 single 0 0 -3e-6 units box",
+        "create_atoms 1 single 0 0 3e-6 units box",
+        pair, "fix integ all nve", *fixes, "timestep 2e-10", "run 2"]) + "\n"
+
+
+def faxen(args, pre=""):
+    return granular(fixes=(FIELD, "fix drag all mr/faxen " + args), pre=pre)
+
+
+def magnetize(args, *more, pre=""):
+    return granular(fixes=("fix mag all mr/magnetize " + args, *more, FAXEN), pre=pre)
+
+
+def pair_style(args):
+    return granular(pair=f"pair_style hybrid/overlay gran model hertz tangential history "
+                         f"mr/dipole {args}\npair_coeff * * gran\npair_coeff * * mr/dipole")
+
+
+# (id, script, words the ERROR message must contain)
+CASES = [
+    # ---- fix mr/faxen
+    ("faxen-unknown-keyword", faxen(f"viscosity 1e-3 {COUETTE} colour red"),
+     ["mr/faxen", "unknown keyword", "colour"]),
+    ("faxen-missing-viscosity-value", faxen("viscosity"), ["mr/faxen", "viscosity", "missing"]),
+    ("faxen-missing-vorticity-value", faxen(f"viscosity 1e-3 {COUETTE} vorticity"),
+     ["mr/faxen", "vorticity", "missing"]),
+    ("faxen-missing-couette-value", faxen("viscosity 1e-3 couette zlo 0 zhi"),
+     ["mr/faxen", "zhi", "missing"]),
+    ("faxen-couette-incomplete", faxen("viscosity 1e-3 couette zlo 0 zhi 1e-5 vlo 0.1 0"),
+     ["mr/faxen", "vlo", "missing"]),
+    ("faxen-couette-out-of-order", faxen("viscosity 1e-3 couette zhi 1e-5 zlo 0 vlo 0 0 0 "
+                                         "vhi 0 0 0"), ["mr/faxen", "couette", "zlo"]),
+    ("faxen-no-viscosity", faxen(COUETTE), ["mr/faxen", "viscosity", "required"]),
+    ("faxen-no-couette", faxen("viscosity 1e-3"), ["mr/faxen", "couette", "required"]),
+    ("faxen-negative-viscosity", faxen(f"viscosity -1e-3 {COUETTE}"),
+     ["mr/faxen", "viscosity", "-0.001"]),
+    ("faxen-zero-viscosity", faxen(f"viscosity 0 {COUETTE}"), ["mr/faxen", "viscosity", "got 0"]),
+    ("faxen-zlo-equals-zhi", faxen("viscosity 1e-3 couette zlo 1e-5 zhi 1e-5 vlo 0 0 0 "
+                                   "vhi 0 0 0"), ["mr/faxen", "zlo", "zhi", "1e-05"]),
+    ("faxen-zlo-above-zhi", faxen("viscosity 1e-3 couette zlo 2e-5 zhi -2e-5 vlo 0 0 0 "
+                                  "vhi 0 0 0"), ["mr/faxen", "zlo 2e-05", "zhi -2e-05"]),
+    ("faxen-wall-velocity-z", faxen("viscosity 1e-3 couette zlo 0 zhi 1e-5 vlo 0 0 0.1 "
+                                    "vhi 0 0 0"), ["mr/faxen", "z-component", "0.1"]),
+    ("faxen-unknown-vorticity", faxen(f"viscosity 1e-3 {COUETTE} vorticity full"),
+     ["mr/faxen", "vorticity", "full"]),
+    ("faxen-unknown-scheme", faxen(f"viscosity 1e-3 {COUETTE} scheme implicit"),
+     ["mr/faxen", "scheme", "implicit"]),
+    ("faxen-viscosity-not-a-number", faxen(f"viscosity water {COUETTE}"),
+     ["mr/faxen", "viscosity", "water"]),
+    ("faxen-viscosity-trailing-junk", faxen(f"viscosity 1e-3Pa {COUETTE}"),
+     ["mr/faxen", "viscosity", "1e-3Pa"]),
+    ("faxen-viscosity-inf", faxen(f"viscosity inf {COUETTE}"), ["mr/faxen", "viscosity", "inf"]),
+    ("faxen-vlo-not-a-number", faxen("viscosity 1e-3 couette zlo 0 zhi 1e-5 vlo fast 0 0 "
+                                     "vhi 0 0 0"), ["mr/faxen", "vlo", "fast"]),
+    ("faxen-missing-variable", faxen(f"viscosity v_nope {COUETTE}"),
+     ["mr/faxen", "viscosity", "nope", "does not exist"]),
+    ("faxen-atom-variable", faxen("viscosity 1e-3 couette zlo 0 zhi v_h vlo 0 0 0 vhi 0 0 0",
+                                  pre="variable h atom z"),
+     ["mr/faxen", "zhi", "'h'", "equal-style"]),
+    ("faxen-variable-viscosity-negative", granular(pre="variable e equal -2e-3", fixes=(
+        FIELD, f"fix drag all mr/faxen viscosity v_e {COUETTE}")),
+     ["mr/faxen", "viscosity", "-0.002", "v_e", "step 0"]),
+    ("faxen-variable-walls-cross", granular(pre="variable z1 equal 1e-5-step*1e-5", fixes=(
+        FIELD, "fix drag all mr/faxen viscosity 1e-3 couette zlo 0 zhi v_z1 "
+               "vlo 0 0 0 vhi 0 0 0")), ["mr/faxen", "got zlo 0 zhi 0 at step 1"]),
+    ("faxen-atomic", atomic("", [f"fix drag all mr/faxen viscosity 1e-3 {COUETTE}"]),
+     ["mr/faxen", "radius", "omega", "torque"]),
+    # ---- fix mr/magnetize
+    ("magnetize-unknown-keyword", magnetize("field 0 0 7957.747 strength 2"),
+     ["mr/magnetize", "unknown keyword", "strength"]),
+    ("magnetize-missing-field", magnetize("field 0 0"),
+     ["mr/magnetize", "'field'", "Hx Hy Hz", "got 2"]),
+    ("magnetize-no-field", magnetize("model linear 3"),
+     ["mr/magnetize", "field Hx Hy Hz", "got 'model'"]),
+    ("magnetize-missing-tolerance-value", magnetize("field 0 0 7957.747 mode local tolerance"),
+     ["mr/magnetize", "tolerance", "missing"]),
+    ("magnetize-missing-model-value", magnetize("field 0 0 7957.747 model"),
+     ["mr/magnetize", "model", "missing"]),
+    ("magnetize-missing-chi", magnetize("field 0 0 7957.747 model linear"),
+     ["mr/magnetize", "model linear", "missing"]),
+    ("magnetize-negative-chi", magnetize("field 0 0 7957.747 model linear -0.5"),
+     ["mr/magnetize", "chi", "-0.5"]),
+    ("magnetize-zero-Ms", magnetize("field 0 0 7957.747 model saturated 0"),
+     ["mr/magnetize", "Ms", "got 0"]),
+    ("magnetize-chi-not-a-number", magnetize("field 0 0 7957.747 model linear big"),
+     ["mr/magnetize", "model linear", "big"]),
+    ("magnetize-zero-tolerance", magnetize("field 0 0 7957.747 mode local tolerance 0"),
+     ["mr/magnetize", "tolerance", "got 0"]),
+    ("magnetize-negative-tolerance", magnetize("field 0 0 7957.747 mode local tolerance -1e-6"),
+     ["mr/magnetize", "tolerance", "-1e-06"]),
+    ("magnetize-zero-max-iter", magnetize("field 0 0 7957.747 mode local max_iter 0"),
+     ["mr/magnetize", "max_iter", "got 0"]),
+    ("magnetize-max-iter-not-integer", magnetize("field 0 0 7957.747 mode local max_iter 2.5"),
+     ["mr/magnetize", "max_iter", "2.5"]),
+    ("magnetize-zero-relax", magnetize("field 0 0 7957.747 mode local relax 0"),
+     ["mr/magnetize", "relax", "got 0"]),
+    ("magnetize-relax-above-one", magnetize("field 0 0 7957.747 mode local relax 1.5"),
+     ["mr/magnetize", "relax", "1.5"]),
+    ("magnetize-negative-relax", magnetize("field 0 0 7957.747 mode local relax -0.5"),
+     ["mr/magnetize", "relax", "-0.5"]),
+    ("magnetize-unknown-model", magnetize("field 0 0 7957.747 model langevin"),
+     ["mr/magnetize", "model", "langevin"]),
+    ("magnetize-unknown-mode", magnetize("field 0 0 7957.747 mode global"),
+     ["mr/magnetize", "mode", "global"]),
+    ("magnetize-unknown-demag", magnetize("field 0 0 7957.747 demag cube"),
+     ["mr/magnetize", "demag", "cube"]),
+    ("magnetize-field-not-a-number", magnetize("field 0 0 strong"),
+     ["mr/magnetize", "field", "strong"]),
+    ("magnetize-missing-variable", magnetize("field 0 0 v_Hz"),
+     ["mr/magnetize", "field", "'Hz'", "does not exist"]),
+    ("magnetize-atom-variable", magnetize("field 0 0 v_Hz", pre="variable Hz atom 1e4*z"),
+     ["mr/magnetize", "field", "'Hz'", "equal-style"]),
+    ("magnetize-overlapping-groups",
+     magnetize("field 0 0 7957.747", "fix mag2 lower mr/magnetize field 0 0 1e4",
+               pre="group lower id 1"),
+     ["mr/magnetize", "mag", "mag2", "overlap"]),
+    ("magnetize-atomic", atomic("", [FIELD]),
+     ["mr/magnetize", "radius"]),
+    # ---- pair_style mr/dipole
+    ("pair-unknown-keyword", pair_style("range 6"), ["mr/dipole", "unknown keyword", "range"]),
+    ("pair-missing-cutoff-value", pair_style("cutoff_factor"),
+     ["mr/dipole", "cutoff_factor", "missing"]),
+    ("pair-missing-torque-value", pair_style("cutoff_factor 6 torque"),
+     ["mr/dipole", "torque", "missing"]),
+    ("pair-cutoff-two", pair_style("cutoff_factor 2"), ["mr/dipole", "cutoff_factor", "got 2"]),
+    ("pair-cutoff-inside-contact", pair_style("cutoff_factor 1.5"),
+     ["mr/dipole", "cutoff_factor", "1.5"]),
+    ("pair-cutoff-negative", pair_style("cutoff_factor -6"), ["mr/dipole", "cutoff_factor", "-6"]),
+    ("pair-cutoff-not-a-number", pair_style("cutoff_factor six"),
+     ["mr/dipole", "cutoff_factor", "six"]),
+    ("pair-cutoff-inf", pair_style("cutoff_factor inf"), ["mr/dipole", "cutoff_factor", "inf"]),
+    ("pair-torque-not-yes-no", pair_style("torque maybe"), ["mr/dipole", "torque", "maybe"]),
+    ("pair-no-magnetize", granular(fixes=(FAXEN,)), ["mr/dipole", "mr/magnetize"]),
+    ("pair-coeff-extra", granular(pair="pair_style mr/dipole\npair_coeff * * 1.0 2.0"),
+     ["mr/dipole", "pair_coeff", "1.0"]),
+    ("pair-coeff-extra-hybrid", granular(
+        pair=PAIR.replace("pair_coeff * * mr/dipole", "pair_coeff * * mr/dipole 6")),
+     ["mr/dipole", "pair_coeff", "'6'"]),
+    ("pair-atomic-torque-yes", atomic("pair_style mr/dipole torque yes\npair_coeff * *", [FIELD]),
+     ["mr/dipole", "radius"]),
+]
+
+
+@pytest.mark.parametrize("script,words", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_input_fails_with_clear_error(binary, tmp_path, script, words):
+    run = run_lmp(script, tmp_path, check=False)
+    msg = run.error_message()
+    assert run.returncode != 0, run.output[-2000:]
+    assert msg, "no ERROR line:\n" + run.output[-2000:]
+    for w in words:
+        assert w in msg, f"{w!r} not in {msg!r}"
+
+
+def test_disjoint_magnetize_groups_are_accepted(binary, tmp_path):
+    script = granular(pre="group lower id 1\ngroup upper id 2", fixes=(
+        "fix mag1 lower mr/magnetize field 0 0 7957.747",
+        "fix mag2 upper mr/magnetize field 0 0 7957.747 model linear 3", FAXEN))
+    run = run_lmp(script, tmp_path)
+    assert "ERROR" not in run.output
