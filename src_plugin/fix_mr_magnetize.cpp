@@ -32,8 +32,11 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
       max_iter_(50), relax_(0.5), have_moments_(false), fix_moment_(0), list_(0), pair_(0),
       target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
-  if (narg < 7 || strcmp(arg[3], "field") != 0)
-    MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]'", STYLE);
+  if (narg < 4 || strcmp(arg[3], "field") != 0)
+    MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]', got '%s' "
+            "after the style name", STYLE, narg < 4 ? "" : arg[3]);
+  if (narg < 7)
+    MR_FAIL(lmp, "%s: keyword 'field' needs three values Hx Hy Hz, got %d", STYLE, narg - 4);
   static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
   for (int k = 0; k < 3; ++k) Harg_[k].parse(lmp, STYLE, comp[k], arg[4 + k]);
 
@@ -162,6 +165,18 @@ void FixMRMagnetize::init()
     error->warning(FLERR, msg);
   }
   restart_pair_[0] = 0.0;  // compared once, at the first run after read_restart
+}
+
+// LIGGGHTS' granular communication optimization (Comm::setup, Comm::decide in
+// comm_I.h) sends as ghosts only the atoms within cutghost/2 + skin/2 + r_i of
+// a subdomain face: enough for contacts, not for a dipole pair reaching
+// rc = cutoff_factor * R_max >> 2 R. Comm::setup takes cutghost >= this value
+// + skin, so 2 rc makes the slab rc + skin + r_i: every partner within the
+// neighbor cutoff of a face is a ghost, on every side (newton on and off).
+double FixMRMagnetize::extend_cut_ghost()
+{
+  PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
+  return pair ? 2.0 * pair->max_cutoff() : 0.0;
 }
 
 void FixMRMagnetize::check_group_overlap()

@@ -69,6 +69,60 @@ inline void add_dipole_H(const double *del, double rsq, const double *m, double 
   for (int k = 0; k < 3; ++k) H[k] += pre * (me * e[k] - m[k]);
 }
 
+
+// Batch form of dipole_pair for the pair style's inner loop (n partners j of
+// one atom i, structure of arrays, no branches so the compiler can vectorize).
+// In: dx,dy,dz = r_i - r_j, rsq = |r_i - r_j|^2 > 0, sig = R_i + R_j (guard
+// distance), mjx,mjy,mjz = m_j; mi = m_i. Out: F (force on i), Ti = m_i x B_j(r_i),
+// Tj = m_j x B_i(r_j), U (pair energy). Same formulas as dipole_pair; the guard
+// is applied as 1/r_eval = min(1/r, 1/sig).
+#if defined(__GNUC__) && !defined(__clang__)
+// sqrt without errno, so that GCC vectorizes the loop (no other fast-math).
+#pragma GCC push_options
+#pragma GCC optimize("no-math-errno")
+#define MR_BATCH_POP 1
+#endif
+inline __attribute__((noinline)) void dipole_pair_batch(int n, const double *dx, const double *dy, const double *dz,
+                              const double *rsq, const double *sig, const double *mjx,
+                              const double *mjy, const double *mjz, const double *mi,
+                              double *Fx, double *Fy, double *Fz, double *Tix, double *Tiy,
+                              double *Tiz, double *Tjx, double *Tjy, double *Tjz, double *U)
+{
+  const double mix = mi[0], miy = mi[1], miz = mi[2];
+  for (int k = 0; k < n; ++k) {
+    const double rinv = 1.0 / std::sqrt(rsq[k]);
+    const double sinv = 1.0 / sig[k];
+    const double re = rinv < sinv ? rinv : sinv;
+    const double ex = dx[k] * rinv, ey = dy[k] * rinv, ez = dz[k] * rinv;
+    const double r3 = MU0_OVER_4PI * (re * re * re);
+    const double r4 = 3.0 * r3 * re;
+    const double jx = mjx[k], jy = mjy[k], jz = mjz[k];
+    const double mie = mix * ex + miy * ey + miz * ez;
+    const double mje = jx * ex + jy * ey + jz * ez;
+    const double mij = mix * jx + miy * jy + miz * jz;
+    const double mm = mie * mje;
+    const double c = mij - 5.0 * mm;
+    Fx[k] = r4 * (mie * jx + mje * mix + c * ex);
+    Fy[k] = r4 * (mie * jy + mje * miy + c * ey);
+    Fz[k] = r4 * (mie * jz + mje * miz + c * ez);
+    const double cx = miy * jz - miz * jy;  // m_i x m_j
+    const double cy = miz * jx - mix * jz;
+    const double cz = mix * jy - miy * jx;
+    const double a = 3.0 * mje, b = 3.0 * mie;
+    Tix[k] = r3 * (a * (miy * ez - miz * ey) - cx);
+    Tiy[k] = r3 * (a * (miz * ex - mix * ez) - cy);
+    Tiz[k] = r3 * (a * (mix * ey - miy * ex) - cz);
+    Tjx[k] = r3 * (b * (jy * ez - jz * ey) + cx);
+    Tjy[k] = r3 * (b * (jz * ex - jx * ez) + cy);
+    Tjz[k] = r3 * (b * (jx * ey - jy * ex) + cz);
+    U[k] = r3 * (mij - 3.0 * mm);
+  }
+}
+#ifdef MR_BATCH_POP
+#pragma GCC pop_options
+#undef MR_BATCH_POP
+#endif
+
 }  // namespace MR
 
 #endif

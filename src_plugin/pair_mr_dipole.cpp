@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "atom.h"
 #include "comm.h"
@@ -74,8 +75,9 @@ void PairMRDipole::settings(int narg, char **arg)
 void PairMRDipole::coeff(int narg, char **arg)
 {
   if (narg != 2)
-    MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff * *'); the magnetic atoms are "
-            "the groups of fix mr/magnetize", STYLE);
+    MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff * *'), got %d extra ('%s'%s); "
+            "the magnetic atoms are the groups of fix mr/magnetize", STYLE, narg - 2,
+            narg > 2 ? arg[2] : "", narg > 3 ? " ..." : "");
   if (!allocated) allocate();
   int ilo, ihi, jlo, jhi;
   force->bounds(arg[0], atom->ntypes, ilo, ihi);
@@ -124,6 +126,13 @@ void PairMRDipole::set_type_radii()
   if (all == 0.0) MR_FAIL(lmp, "%s: no atoms with a radius > 0 to set the cutoff from", STYLE);
 }
 
+double PairMRDipole::max_cutoff() const
+{
+  double r = 0.0;
+  for (size_t t = 1; t < maxrad_.size(); ++t) r = maxrad_[t] > r ? maxrad_[t] : r;
+  return cutoff_factor_ * r;
+}
+
 double PairMRDipole::init_one(int i, int j)
 {
   return 0.5 * cutoff_factor_ * (maxrad_[i] + maxrad_[j]);
@@ -166,57 +175,115 @@ void PairMRDipole::compute(int eflag, int vflag)
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  MR::DipolePairResult p;
+
+  // Per atom i: a branch-free pass gathers the partners inside the cutoff
+  // (structure of arrays), MR::dipole_pair_batch evaluates them in one
+  // vectorizable loop, a third pass scatters. Positions, radii and moments of
+  // owned and ghost atoms are first copied to contiguous arrays.
+  const int nall = nlocal + atom->nghost;
+  static std::vector<double> xr, mr;
+  static std::vector<double> buf;
+  static std::vector<int> bidx;
+  if ((int)xr.size() < 4 * nall) {
+    xr.resize(4 * nall + 400);
+    mr.resize(4 * nall + 400);
+  }
+  double *const xs = &xr[0];
+  double *const ms = &mr[0];
+  for (int k = 0; k < nall; ++k) {
+    xs[4 * k] = x[k][0];
+    xs[4 * k + 1] = x[k][1];
+    xs[4 * k + 2] = x[k][2];
+    xs[4 * k + 3] = radius[k];
+    ms[4 * k] = mom[k][0];
+    ms[4 * k + 1] = mom[k][1];
+    ms[4 * k + 2] = mom[k][2];
+    ms[4 * k + 3] = (mom[k][0] != 0.0 || mom[k][1] != 0.0 || mom[k][2] != 0.0) ? 1.0 : 0.0;
+  }
+  int maxj = 0;
+  for (int ii = 0; ii < inum; ++ii)
+    if (numneigh[ilist[ii]] > maxj) maxj = numneigh[ilist[ii]];
+  const int stride = maxj + 8;
+  if ((int)buf.size() < 17 * stride) buf.resize(17 * stride);
+  if ((int)bidx.size() < stride) bidx.resize(stride);
+  double *const bdx = &buf[0], *const bdy = bdx + stride, *const bdz = bdy + stride;
+  double *const brsq = bdz + stride, *const bsig = brsq + stride;
+  double *const bmx = bsig + stride, *const bmy = bmx + stride, *const bmz = bmy + stride;
+  double *const Fx = bmz + stride, *const Fy = Fx + stride, *const Fz = Fy + stride;
+  double *const Tix = Fz + stride, *const Tiy = Tix + stride, *const Tiz = Tiy + stride;
+  double *const Tjx = Tiz + stride, *const Tjy = Tjx + stride, *const Tjz = Tjy + stride;
+  double *const U = Fx;  // energy reuses a slot below only when evflag (see scatter)
+  static std::vector<double> ubuf;
+  if ((int)ubuf.size() < stride) ubuf.resize(stride);
+  double *const Ub = &ubuf[0];
+  (void)U;
+  int *const bj = &bidx[0];
 
   for (int ii = 0; ii < inum; ++ii) {
     const int i = ilist[ii];
-    const double *mi = mom[i];
-    if (mi[0] == 0.0 && mi[1] == 0.0 && mi[2] == 0.0) continue;
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2], ri = radius[i];
+    const double *mi = ms + 4 * i;
+    if (mi[3] == 0.0) continue;
+    const double xi = xs[4 * i], yi = xs[4 * i + 1], zi = xs[4 * i + 2], ri = xs[4 * i + 3];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
-    double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
 
+    int n = 0;
     for (int jj = 0; jj < jnum; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double *mj = mom[j];
-      if (mj[0] == 0.0 && mj[1] == 0.0 && mj[2] == 0.0) continue;
-      const double del[3] = {xi - x[j][0], yi - x[j][1], zi - x[j][2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double sigma = ri + radius[j];
+      const double *xj = xs + 4 * j;
+      const double dx = xi - xj[0], dy = yi - xj[1], dz = zi - xj[2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double sigma = ri + xj[3];
       const double rc = cutf * sigma;
-      if (rsq >= rc * rc || rsq == 0.0) continue;
+      const double *mj = ms + 4 * j;
+      bj[n] = j;
+      bdx[n] = dx;
+      bdy[n] = dy;
+      bdz[n] = dz;
+      brsq[n] = rsq;
+      bsig[n] = sigma;
+      bmx[n] = mj[0];
+      bmy[n] = mj[1];
+      bmz[n] = mj[2];
+      n += (rsq < rc * rc) & (rsq != 0.0) & (mj[3] != 0.0);
+    }
+    if (n == 0) continue;
+    MR::dipole_pair_batch(n, bdx, bdy, bdz, brsq, bsig, bmx, bmy, bmz, mi, Fx, Fy, Fz, Tix, Tiy,
+                          Tiz, Tjx, Tjy, Tjz, Ub);
 
-      MR::dipole_pair(del, rsq, mi, mj, sigma, p);
-      fi[0] += p.F[0];
-      fi[1] += p.F[1];
-      fi[2] += p.F[2];
-      if (do_torque) {
-        ti[0] += mi[1] * p.Bi[2] - mi[2] * p.Bi[1];
-        ti[1] += mi[2] * p.Bi[0] - mi[0] * p.Bi[2];
-        ti[2] += mi[0] * p.Bi[1] - mi[1] * p.Bi[0];
+    double fix = 0.0, fiy = 0.0, fiz = 0.0, tix = 0.0, tiy = 0.0, tiz = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const int j = bj[k];
+      fix += Fx[k];
+      fiy += Fy[k];
+      fiz += Fz[k];
+      const bool jown = newton_pair || j < nlocal;
+      if (jown) {
+        f[j][0] -= Fx[k];
+        f[j][1] -= Fy[k];
+        f[j][2] -= Fz[k];
       }
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= p.F[0];
-        f[j][1] -= p.F[1];
-        f[j][2] -= p.F[2];
-        if (do_torque) {
-          torque[j][0] += mj[1] * p.Bj[2] - mj[2] * p.Bj[1];
-          torque[j][1] += mj[2] * p.Bj[0] - mj[0] * p.Bj[2];
-          torque[j][2] += mj[0] * p.Bj[1] - mj[1] * p.Bj[0];
+      if (do_torque) {
+        tix += Tix[k];
+        tiy += Tiy[k];
+        tiz += Tiz[k];
+        if (jown) {
+          torque[j][0] += Tjx[k];
+          torque[j][1] += Tjy[k];
+          torque[j][2] += Tjz[k];
         }
       }
       if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton_pair, p.U, 0.0, p.F[0], p.F[1], p.F[2], del[0], del[1],
-                     del[2]);
+        ev_tally_xyz(i, j, nlocal, newton_pair, Ub[k], 0.0, Fx[k], Fy[k], Fz[k], bdx[k], bdy[k],
+                     bdz[k]);
     }
-    f[i][0] += fi[0];
-    f[i][1] += fi[1];
-    f[i][2] += fi[2];
+    f[i][0] += fix;
+    f[i][1] += fiy;
+    f[i][2] += fiz;
     if (do_torque) {
-      torque[i][0] += ti[0];
-      torque[i][1] += ti[1];
-      torque[i][2] += ti[2];
+      torque[i][0] += tix;
+      torque[i][1] += tiy;
+      torque[i][2] += tiz;
     }
   }
 

@@ -32,6 +32,8 @@ class PairMRDipole : public Pair {
 
   double cutoff_factor() const { return cutoff_factor_; }
   bool torque_on() const { return torque_; }
+  // largest pair cutoff, cutoff_factor * (largest radius); 0 before init
+  double max_cutoff() const;
 
  private:
   double cutoff_factor_;

@@ -1,0 +1,283 @@
+"""Helpers shared by the dipole-pair, many-dipole, local-mode and parallel tests.
+
+The reference physics here is written independently of src_plugin/ from the
+closed forms of MODEL.md section 6 (vectorized numpy over pairs)."""
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def _harness():
+    """tests/conftest.py by path: when the whole suite is collected, the name
+    `conftest` may be bound to tests/postprocess/conftest.py instead."""
+    name = "mr_tests_harness"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(
+            name, Path(__file__).resolve().with_name("conftest.py"))
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[name]
+
+
+_h = _harness()
+read_dump, run_lmp = _h.read_dump, _h.run_lmp
+
+MU0 = 4e-7 * np.pi          # T m / A
+K = MU0 / (4.0 * np.pi)     # mu0 / (4 pi)
+RHO = 7500.0                # iron, kg/m^3
+
+# Every column the tests read, all at full precision (LIGGGHTS 3.8 dump_modify
+# format takes one C format string for the whole line).
+DUMP_COLS = ("id type radius x y z fx fy fz tqx tqy tqz "
+             "f_mr_moment[1] f_mr_moment[2] f_mr_moment[3]")
+DUMP_FORMAT = '"%d %d' + " %.17g" * 13 + '"'
+
+
+def dump_lines(name="d", path="dump.txt", every=1, cols=DUMP_COLS, fmt=None):
+    """dump custom + dump_modify lines writing `cols` at full precision."""
+    if fmt is None:
+        ncol = len(cols.split())
+        fmt = '"%d %d' + " %.17g" * (ncol - 2) + '"'
+    return (f"dump {name} all custom {every} {path} {cols}\n"
+            f"dump_modify {name} format {fmt}\n")
+
+
+MATERIAL = """\
+fix m1 all property/global youngsModulus peratomtype {E}
+fix m2 all property/global poissonsRatio peratomtype {nu}
+fix m3 all property/global coefficientRestitution peratomtypepair {ntypes} {cor}
+fix m4 all property/global coefficientFriction peratomtypepair {ntypes} {mu}
+"""
+
+
+def data_header(datafile, boundary="p f f", newton="off", ntypes=1, skin=1e-6, extra=""):
+    """Granular SI boilerplate like conftest.granular_header, but the box and the
+    atoms come from a read_data file."""
+    n2 = ntypes * ntypes
+    return (
+        "atom_style granular\n"
+        "atom_modify map array\n"
+        f"boundary {boundary}\n"
+        f"newton {newton}\n"
+        "communicate single vel yes\n"
+        "units si\n"
+        "hard_particles yes\n"
+        f"{extra}"
+        f"read_data {datafile}\n"
+        f"neighbor {skin} bin\n"
+        "neigh_modify delay 0\n"
+        + MATERIAL.format(E=" ".join(["200e9"] * ntypes), nu=" ".join(["0.29"] * ntypes),
+                          ntypes=ntypes, cor=" ".join(["0.8"] * n2),
+                          mu=" ".join(["0.03"] * n2)))
+
+
+def write_data(path, box, pos, radius, types=None, ntypes=None, vel=None):
+    """A LIGGGHTS atom_style granular data file: 'id type diameter density x y z'.
+    Diameters are written as 2R so that LIGGGHTS' 0.5*d gives back R exactly."""
+    pos = np.asarray(pos, float)
+    n = len(pos)
+    radius = np.broadcast_to(np.asarray(radius, float), (n,))
+    types = np.ones(n, int) if types is None else np.asarray(types, int)
+    ntypes = int(types.max()) if ntypes is None else ntypes
+    lines = ["LIGGGHTS data file written by the liggghts-mr tests", "",
+             f"{n} atoms", f"{ntypes} atom types", "",
+             f"{box[0]!r} {box[1]!r} xlo xhi", f"{box[2]!r} {box[3]!r} ylo yhi",
+             f"{box[4]!r} {box[5]!r} zlo zhi", "", "Atoms", ""]
+    for i in range(n):
+        lines.append(f"{i + 1} {types[i]} {2.0 * radius[i]!r} {RHO!r} "
+                     f"{pos[i, 0]!r} {pos[i, 1]!r} {pos[i, 2]!r}")
+    if vel is not None:
+        lines += ["", "Velocities", ""]
+        for i in range(n):
+            v = vel[i]
+            lines.append(f"{i + 1} {v[0]!r} {v[1]!r} {v[2]!r} 0 0 0")
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def thermo_blocks(output):
+    """Every thermo block of a LIGGGHTS log, as dicts column -> array."""
+    lines = output.splitlines()
+    blocks = []
+    for k, line in enumerate(lines):
+        if line.split()[:1] != ["Step"]:
+            continue
+        names = line.split()
+        rows = []
+        for row in lines[k + 1:]:
+            parts = row.split()
+            if len(parts) != len(names):
+                break
+            try:
+                rows.append([float(p) for p in parts])
+            except ValueError:
+                break
+        data = np.array(rows).reshape(len(rows), len(names))
+        blocks.append({n: data[:, i] for i, n in enumerate(names)})
+    return blocks
+
+
+def frame_arrays(frame):
+    """(x, m, f, tq, radius) of a dump frame (as written by DUMP_COLS)."""
+    x = np.column_stack([frame[c] for c in ("x", "y", "z")])
+    m = np.column_stack([frame[f"f_mr_moment[{k}]"] for k in (1, 2, 3)])
+    f = np.column_stack([frame[c] for c in ("fx", "fy", "fz")])
+    t = np.column_stack([frame[c] for c in ("tqx", "tqy", "tqz")])
+    return x, m, f, t, frame["radius"]
+
+
+# ---------------------------------------------------------------- reference physics
+
+def _rows(a):
+    return np.atleast_2d(np.asarray(a, float))
+
+
+def dipole_B(m_src, d, rmin=0.0):
+    """Field (T) of dipoles m_src at displacement d from them (rows), evaluated
+    at distance max(|d|, rmin) along d/|d|: B = k/r^3 (3 (m.e) e - m)."""
+    m_src, d = _rows(m_src), _rows(d)
+    r = np.linalg.norm(d, axis=1)
+    e = d / r[:, None]
+    reval = np.maximum(r, rmin)
+    me = np.einsum("ij,ij->i", m_src, e)
+    return K / reval[:, None] ** 3 * (3.0 * me[:, None] * e - m_src)
+
+
+def dipole_force(mi, mj, d, rmin=0.0):
+    """Force on dipole i from dipole j, d = r_i - r_j (rows). MODEL.md section 6."""
+    mi, mj, d = _rows(mi), _rows(mj), _rows(d)
+    r = np.linalg.norm(d, axis=1)
+    e = d / r[:, None]
+    reval = np.maximum(r, rmin)
+    a = np.einsum("ij,ij->i", mi, e)[:, None]
+    b = np.einsum("ij,ij->i", mj, e)[:, None]
+    c = np.einsum("ij,ij->i", mi, mj)[:, None]
+    return 3.0 * K / reval[:, None] ** 4 * (a * mj + b * mi + c * e - 5.0 * a * b * e)
+
+
+def dipole_energy(mi, mj, d, rmin=0.0):
+    mi, mj, d = _rows(mi), _rows(mj), _rows(d)
+    r = np.linalg.norm(d, axis=1)
+    e = d / r[:, None]
+    reval = np.maximum(r, rmin)
+    a = np.einsum("ij,ij->i", mi, e)
+    b = np.einsum("ij,ij->i", mj, e)
+    c = np.einsum("ij,ij->i", mi, mj)
+    return K / reval ** 3 * (c - 3.0 * a * b)
+
+
+def pair_list(x, radius, cutoff_factor, box=None, periodic=(False, False, False)):
+    """All pairs (i, j, d = x_i - x_j - shift) with |d| < cutoff_factor (R_i+R_j)/2,
+    over all periodic images (images n in -2..2 of each periodic direction), i < j
+    for the same image and every ordered image otherwise; each unordered
+    interaction appears once."""
+    x = np.asarray(x, float)
+    n = len(x)
+    L = np.zeros(3) if box is None else np.array([box[1] - box[0], box[3] - box[2],
+                                                  box[5] - box[4]])
+    ranges = [range(-2, 3) if periodic[k] else range(0, 1) for k in range(3)]
+    I, J = np.triu_indices(n, 0)
+    out_i, out_j, out_d = [], [], []
+    rc = 0.5 * cutoff_factor * (radius[I] + radius[J])
+    # An image shift s of (i, j) and -s of (j, i) are the same interaction:
+    # keep i < j with every shift, and i == j only for shifts > 0 lexicographically.
+    for nx in ranges[0]:
+        for ny in ranges[1]:
+            for nz in ranges[2]:
+                s = np.array([nx, ny, nz]) * L
+                d = x[I] - x[J] - s
+                rsq = np.einsum("ij,ij->i", d, d)
+                keep = (rsq < rc * rc) & (rsq > 0.0)
+                if (nx, ny, nz) <= (0, 0, 0):
+                    keep &= I != J
+                out_i.append(I[keep])
+                out_j.append(J[keep])
+                out_d.append(d[keep])
+    return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_d)
+
+
+def direct_sum(x, m, radius, cutoff_factor=6.0, box=None, periodic=(False, False, False),
+               Bext=None, torque=True):
+    """Forces, torques and energy of all dipoles by a direct pair sum, guard at
+    R_i + R_j. Bext: (n,3) applied field (T) each moment sees, for m x B_ext."""
+    x, m = np.asarray(x, float), np.asarray(m, float)
+    n = len(x)
+    I, J, d = pair_list(x, radius, cutoff_factor, box, periodic)
+    rmin = radius[I] + radius[J]
+    F = dipole_force(m[I], m[J], d, rmin)
+    Bi = dipole_B(m[J], d, rmin)      # field of j at i
+    Bj = dipole_B(m[I], -d, rmin)     # field of i at j
+    f = np.zeros((n, 3))
+    B = np.zeros((n, 3)) if Bext is None else np.array(Bext, float).reshape(n, 3).copy()
+    np.add.at(f, I, F)
+    np.add.at(f, J, -F)
+    np.add.at(B, I, Bi)
+    np.add.at(B, J, Bj)
+    t = np.cross(m, B) if torque else np.zeros((n, 3))
+    U = dipole_energy(m[I], m[J], d, rmin).sum()
+    return f, t, U, B
+
+
+def rel_err(a, b):
+    """max |a - b| over the largest |component| of b."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = np.max(np.abs(b))
+    return np.max(np.abs(a - b)) / scale
+
+
+def random_spheres(rng, n, box, radii, periodic=(True, False, False), gap=0.0, fixed=()):
+    """Random sequential addition of n non-overlapping spheres (radii per sphere)
+    in box; in a non-periodic direction centres stay R from the faces. Distances
+    use the minimum image in periodic directions. `fixed`: (x, R) placed first."""
+    lo = np.array(box[0::2], float)
+    hi = np.array(box[1::2], float)
+    L = hi - lo
+    per = np.array(periodic)
+    pos, rad = [p for p, _ in fixed], [r for _, r in fixed]
+    for k in range(n):
+        R = radii[k]
+        for _ in range(200000):
+            p = lo + rng.random(3) * L
+            p = np.where(per, p, np.clip(p, lo + R, hi - R))
+            if pos:
+                d = np.array(pos) - p
+                d -= per * L * np.round(d / L)
+                if np.any(np.linalg.norm(d, axis=1) < np.array(rad) + R + gap):
+                    continue
+            pos.append(p)
+            rad.append(R)
+            break
+        else:
+            raise RuntimeError("random_spheres: box too full")
+    return np.array(pos), np.array(rad)
+
+
+def field_matrix(x, radius, cutoff_factor=6.0, box=None, periodic=(False, False, False)):
+    """T (3n x 3n): H_i = sum_j T_ij m_j (A/m) is the field of the dipoles m_j at
+    x_i, each pair within cutoff_factor (R_i+R_j)/2 and over periodic images,
+    evaluated at max(r, R_i + R_j): T_ij = (3 e e^T - 1) / (4 pi r^3)."""
+    n = len(x)
+    I, J, d = pair_list(x, radius, cutoff_factor, box, periodic)
+    r = np.linalg.norm(d, axis=1)
+    e = d / r[:, None]
+    reval = np.maximum(r, radius[I] + radius[J])
+    blk = (3.0 * e[:, :, None] * e[:, None, :] - np.eye(3)[None]) / (
+        4.0 * np.pi * reval[:, None, None] ** 3)
+    T = np.zeros((n, 3, n, 3))
+    np.add.at(T, (I, slice(None), J), blk)   # T[I, :, J, :] += blk
+    np.add.at(T, (J, slice(None), I), blk)   # the block is even in e
+    return T.reshape(3 * n, 3 * n)
+
+
+def three_domain_M(H):
+    """MODEL.md section 5 (signs corrected): the paper's carbonyl-iron curve."""
+    Ms, a1, a2 = 1.273e6, 200.0, 220.0
+    b0, b1, b2, b3, cm1 = -0.1427e6, 12.31e3, -37.96, 0.03965, -20.42e6
+    H1 = (-a1 + np.sqrt(a1 * a1 + 4.0 * a2 * 0.1 * Ms)) / (2.0 * a2)
+    H2 = -cm1 / (0.05 * Ms)
+    H = np.asarray(H, float)
+    return np.where(H < H1, a1 * H + a2 * H * H,
+                    np.where(H < H2, b0 + H * (b1 + H * (b2 + H * b3)),
+                             Ms + cm1 / np.maximum(H, 1e-300)))

@@ -1,0 +1,130 @@
+"""~200 random non-overlapping dipoles in a box periodic in x (and y): pair_style
+mr/dipole forces, torques and energy against an independent direct pair sum in
+numpy over all periodic images, including pairs placed across the periodic
+boundary and pairs exactly at, just inside and just outside the cutoff."""
+import numpy as np
+import pytest
+
+from mrtest_util import (MU0, data_header, direct_sum, dump_lines, frame_arrays, pair_list,
+                         random_spheres, read_dump, rel_err, run_lmp, thermo_blocks,
+                         write_data)
+
+BOX = (0.0, 60e-6, 0.0, 40e-6, 0.0, 30e-6)
+L = np.array([BOX[1] - BOX[0], BOX[3] - BOX[2], BOX[5] - BOX[4]])
+H = np.array([2000.0, -1000.0, 7958.0])
+TOL = 1e-12
+
+
+def _deliberate():
+    """(name, x1, R1, x2, R2) of the pairs placed on purpose."""
+    out = []
+    # exactly at the cutoff 3 (R1 + R2), along x from x = 0: the separation and
+    # its square are then exactly the doubles the pair style compares
+    rc = 3.0 * (2e-6 + 2e-6)
+    out.append(("at_rc", np.array([0.0, 5e-6, 5e-6]), 2e-6, np.array([rc, 5e-6, 5e-6]), 2e-6))
+    rc2 = 3.0 * (2e-6 + 1.5e-6)
+    e = np.array([1.0, 2.0, 2.0]) / 3.0
+    p = np.array([30e-6, 14e-6, 8e-6])
+    out.append(("inside_rc", p, 2e-6, p + e * rc2 * (1 - 1e-9), 1.5e-6))
+    p = np.array([30e-6, 28e-6, 8e-6])
+    out.append(("outside_rc", p, 1.5e-6, p + e * rc2 * (1 + 1e-9), 2e-6))
+    # across the periodic x boundary: 5 um apart through x = 0
+    out.append(("across_x", np.array([1e-6, 35e-6, 24e-6]), 2e-6,
+                np.array([56e-6, 33e-6, 25e-6]), 2e-6))
+    out.append(("across_x_near", np.array([59.5e-6, 20e-6, 20e-6]), 1.5e-6,
+                np.array([3e-6, 21e-6, 18.5e-6]), 2e-6))
+    # 10.3 um apart in x through x = 0, one of them 9.8 um from the face: beyond the
+    # slab that LIGGGHTS' granular comm optimization sends by default
+    out.append(("across_x_far", np.array([0.5e-6, 12e-6, 27e-6]), 2e-6,
+                np.array([50.2e-6, 13e-6, 26e-6]), 2e-6))
+    return out
+
+
+def _config(seed, periodic):
+    rng = np.random.default_rng(seed)
+    fixed = []
+    for _, x1, R1, x2, R2 in _deliberate():
+        fixed += [(x1, R1), (x2, R2)]
+    n_rand = 200 - len(fixed)
+    radii = np.where(np.arange(n_rand) % 10 == 0, 1.5e-6, 2e-6)
+    pos, rad = random_spheres(rng, n_rand, BOX, radii, periodic=periodic, gap=0.1e-6,
+                              fixed=fixed)
+    return pos, rad
+
+
+def _check_cutoff_cases(pos, rad, f, periodic):
+    """The deliberate pairs are where they were put, and each pair's status
+    (inside or outside the cutoff) is what the direct sum assumed."""
+    I, J, d = pair_list(pos, rad, 6.0, BOX, periodic)
+    pairs = set(zip(I.tolist(), J.tolist()))
+    k = 0
+    for name, *_ in _deliberate():
+        inside = (k, k + 1) in pairs
+        assert inside == (name in ("inside_rc", "across_x", "across_x_near", "across_x_far")), name
+        k += 2
+    # no random pair within 1e-10 of its cutoff (the comparison there is ambiguous)
+    I, J, d = pair_list(pos, rad, 6.0 * (1 + 1e-10), BOX, periodic)
+    r = np.linalg.norm(d, axis=1)
+    rc = 3.0 * (rad[I] + rad[J])
+    near = np.abs(r / rc - 1.0) < 1e-10
+    for i, j in zip(I[near], J[near]):
+        assert (i, j) == (0, 1), (i, j)   # the deliberate pair exactly at rc
+
+
+@pytest.mark.parametrize("boundary,newton,model", [
+    ("p f f", "off", "three_domain"),
+    ("p p f", "on", "linear"),
+])
+def test_direct_sum(binary, tmp_path, boundary, newton, model):
+    periodic = tuple(c == "p" for c in boundary.split())
+    pos, rad = _config(7 if model == "linear" else 3, periodic)
+    n = len(pos)
+    write_data(tmp_path / "many.data", BOX, pos, rad, types=np.where(rad < 1.8e-6, 2, 1),
+               ntypes=2)
+    if model == "linear":
+        chi = 1.5
+        mag = f"model linear {chi!r} demag sphere"
+    else:
+        mag = ""
+    script = (data_header("many.data", boundary=boundary, newton=newton, ntypes=2)
+              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
+              + "pair_style mr/dipole\npair_coeff * *\n"
+              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
+              + "thermo_modify format float %.17g\n"
+              + dump_lines() + "run 0\n")
+    run = run_lmp(script, tmp_path)
+    frame = read_dump(tmp_path / "dump.txt")[0][1]
+    x, m, f, t, r = frame_arrays(frame)
+    assert len(x) == n
+    assert np.array_equal(r, rad)
+    # positions came back exactly (none needed wrapping)
+    assert np.array_equal(x, pos)
+    _check_cutoff_cases(pos, rad, f, periodic)
+
+    # the moments: along H, proportional to R^3; for the linear model with the
+    # sphere's demagnetization M = chi H / (1 + chi/3)
+    Hn = np.linalg.norm(H)
+    V = 4.0 / 3.0 * np.pi * rad ** 3
+    if model == "linear":
+        mref = (chi * Hn / (1.0 + chi / 3.0)) * V[:, None] * (H / Hn)
+    else:
+        M = np.linalg.norm(m[0]) / V[0]
+        assert 0.9 * 1.273e6 < M < 1.273e6   # saturated at this field (three-domain curve)
+        mref = M * V[:, None] * (H / Hn)
+    assert rel_err(m, mref) < 1e-14
+
+    Bext = np.tile(MU0 * H, (n, 1))
+    fref, tref, Uref, _ = direct_sum(x, mref, rad, 6.0, BOX, periodic, Bext=Bext)
+    assert rel_err(f, fref) < TOL, rel_err(f, fref)
+    assert rel_err(t, tref) < TOL, rel_err(t, tref)
+    energy = thermo_blocks(run.output)[-1]["e"][0]
+    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
+    # Newton's third law over the whole box
+    assert np.max(np.abs(f.sum(axis=0))) < 1e-13 * np.max(np.abs(fref))
+
+    # The test can see a missing image or a wrong cutoff decision: dropping the
+    # periodic images or moving the cutoff changes the reference by far more than TOL.
+    f_noimg, *_ = direct_sum(x, mref, rad, 6.0, BOX, (False, False, False), Bext=Bext)
+    assert rel_err(f_noimg, fref) > 1e-3
+    f_rc, *_ = direct_sum(x, mref, rad, 6.0 * (1 + 2e-9), BOX, periodic, Bext=Bext)
+    assert rel_err(f_rc, fref) > 1e-6
