@@ -2,27 +2,12 @@
 
 The reference physics here is written independently of src_plugin/ from the
 closed forms of MODEL.md section 6 (vectorized numpy over pairs)."""
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
 
 
-def _harness():
-    """tests/conftest.py by path: when the whole suite is collected, the name
-    `conftest` may be bound to tests/postprocess/conftest.py instead."""
-    name = "mr_tests_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, Path(__file__).resolve().with_name("conftest.py"))
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-_h = _harness()
+import mrharness as _h  # noqa: E402
 read_dump, run_lmp = _h.read_dump, _h.run_lmp
 
 MU0 = 4e-7 * np.pi          # T m / A

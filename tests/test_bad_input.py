@@ -1,45 +1,16 @@
 """Bad input to the mr/ styles: every case must stop liggghts-mr with a LIGGGHTS
 `ERROR:` whose message names the style, the keyword and the offending value."""
-import importlib.util
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
 
-def _harness():
-    """tests/conftest.py by path: when the whole suite is collected, the name
-    `conftest` may be bound to tests/postprocess/conftest.py instead."""
-    name = "mr_tests_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, Path(__file__).resolve().with_name("conftest.py"))
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-conftest = _harness()
+import mrharness as conftest  # noqa: E402
 granular_header = conftest.granular_header
 
 
 def run_lmp(script, workdir, check=True):
-    """conftest.run_lmp, but decoding the output leniently: LIGGGHTS 3.8's
-    Error::all prints, one time in ten, a "tip of the day" through a dangling
-    pointer (error_special.h returns c_str() of a destroyed std::string), which
-    may be any bytes."""
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "in.test").write_text(script)
-    proc = subprocess.run([str(conftest.BINARY), "-in", "in.test", "-log", "log.liggghts"],
-                          cwd=workdir, capture_output=True, text=True, errors="replace",
-                          timeout=120)
-    run = conftest.Run(proc, workdir)
-    if check and run.returncode != 0:
-        raise AssertionError(f"liggghts-mr failed ({run.returncode}):\n{run.output[-3000:]}")
-    return run
+    return conftest.run_lmp(script, workdir, check=check, timeout=120)
+
 
 FIELD = "fix mag all mr/magnetize field 0 0 7957.747"
 PAIR = ("pair_style hybrid/overlay gran model hertz tangential history mr/dipole\n"

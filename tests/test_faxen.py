@@ -5,29 +5,13 @@ Faxen's laws in a linear Couette field (MODEL.md section 4):
   v_f(z) = vlo + (vhi - vlo)(z - zlo)/L,  Omega_f = vort * (-(dv_y/dz), dv_x/dz, 0),
 vort = 1/2 (curl/2, default) or 1 (`vorticity paper`).
 """
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-def _harness():
-    """tests/conftest.py by path: when the whole suite is collected, the name
-    `conftest` may be bound to tests/postprocess/conftest.py instead."""
-    name = "mr_tests_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, Path(__file__).resolve().with_name("conftest.py"))
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-_h = _harness()
+import mrharness as _h  # noqa: E402
 granular_header, read_dump, run_lmp = _h.granular_header, _h.read_dump, _h.run_lmp
 
 PI = math.pi
