@@ -77,7 +77,9 @@ inline void add_dipole_H(const double *del, double rsq, const double *m, double 
 // Tj = m_j x B_i(r_j), U (pair energy). Same formulas as dipole_pair; the guard
 // is applied as 1/r_eval = min(1/r, 1/sig).
 #if defined(__GNUC__) && !defined(__clang__)
-// sqrt without errno, so that GCC vectorizes the loop (no other fast-math).
+// Asks for sqrt without errno so the loop can vectorize. GCC 12 does not honour
+// this per function (only -fno-math-errno on the command line does); measured
+// on the 28 % suspension, neither that nor -march=native changed the pair time.
 #pragma GCC push_options
 #pragma GCC optimize("no-math-errno")
 #define MR_BATCH_POP 1

@@ -1,0 +1,166 @@
+#!/usr/bin/python3
+"""Speed benchmark of liggghts-mr on the paper's 28 % suspension (one command).
+
+    MR_LIGGGHTS=/path/to/liggghts-mr /usr/bin/python3 benchmarks/run_speed.py [--steps 1000]
+        [--pair-steps 300] [--reps 3] [--workdir /tmp/mr-bench-speed] [--json out.json]
+
+What it runs (all on one seeded configuration, benchmarks/mrbench.py):
+  - the shear cell, fixed length (--steps, dt 2e-10 s, V = 0.488 m/s, water), for
+    magnetism none / external / local, each on 1 and 2 MPI ranks;
+  - pair only, positions frozen (no integrator): pair_style mr/dipole alone, and
+    LAMMPS' lj/cut/dipole/cut with epsilon 0 (Debian package lammps, binary
+    `lmp`, or $MR_LAMMPS) on the same positions and the same cutoffs.
+Each case is repeated --reps times, interleaved (A B C A B C ...), and the
+fastest repetition is kept: the machine is shared, ratios of cases measured
+side by side in one run are the meaningful numbers.
+
+Reported: wall and loop time, particle-steps/s, LIGGGHTS' split (Pair Neigh
+Comm Outpt Other), neighbour-list entries per list, ns per pair inside the
+cutoff (pairs counted in numpy: r < cutoff_factor (R_i+R_j)/2, wall-wall pairs
+excluded as in the decks), the targets of issue 5 and the extrapolation to
+50 us of simulated time.
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import mrbench as mb  # noqa: E402
+
+DT = 2e-10
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--pair-steps", type=int, default=300)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--cutoff", type=float, default=6.0)
+    ap.add_argument("--workdir", default="/tmp/mr-bench-speed")
+    ap.add_argument("--json", default=None)
+    ap.add_argument("--no-lammps", action="store_true")
+    ap.add_argument("--no-np2", action="store_true")
+    a = ap.parse_args()
+
+    wd = Path(a.workdir)
+    wd.mkdir(parents=True, exist_ok=True)
+    pos, rad, typ = mb.make_config(seed=a.seed)
+    mb.write_liggghts_data(wd / "data.sus", pos, rad, typ)
+    mom = np.zeros((len(pos), 3))
+    mom[:, 2] = 1.0
+    mb.write_lammps_data(wd / "data.lmp", pos, rad, typ, mom)
+    nmr = int(np.sum(typ == 1))
+    npairs = mb.count_pairs(pos, rad, typ, a.cutoff)
+    npairs_mr = mb.count_pairs(pos[typ == 1], rad[typ == 1], typ[typ == 1], a.cutoff)
+    npairs_skin = mb.count_pairs(pos, rad, typ, a.cutoff, skin=1e-6)
+    ncontact_skin = mb.count_pairs(pos, rad, typ, 2.0, skin=1e-6)
+    phi = nmr * 4 / 3 * np.pi * mb.RP ** 3 / (mb.LX * mb.LY * mb.LZ)
+    print(f"configuration: {nmr} MR particles (phi {phi:.4f}) + {len(pos) - nmr} wall spheres, "
+          f"seed {a.seed}; box {mb.LX:g} x {mb.LY:g} x {mb.LZ:g} m, x,y periodic, "
+          f"walls of spheres (types 2,3, magnetic)")
+    print(f"pairs inside the dipole cutoff ({a.cutoff:g} (Ri+Rj)/2): {npairs} "
+          f"(MR-MR only {npairs_mr}); inside cutoff+skin: {npairs_skin}; "
+          f"inside contact+skin: {ncontact_skin}")
+
+    cases = []
+    for np_ in ([1] if a.no_np2 else [1, 2]):
+        for magn in ("none", "external", "local"):
+            cases.append((f"{magn} np{np_}", "lig",
+                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism=magn,
+                                           cutoff=a.cutoff), np_, a.steps))
+    cases.append(("mr/dipole alone np1", "lig",
+                  mb.liggghts_deck("../data.sus", a.pair_steps, magnetism="external", gran=False,
+                                   integrate=False, cutoff=a.cutoff), 1, a.pair_steps))
+    if not a.no_lammps:
+        rc = a.cutoff * mb.RP * 1e6
+        rcw = 0.5 * a.cutoff * (mb.RP + mb.RW) * 1e6
+        cases.append(("lammps lj/cut/dipole/cut np1", "lmp",
+                      mb.lammps_dipole_deck("../data.lmp", a.pair_steps, rc, rcw), 1, a.pair_steps))
+
+    best = {}
+    for rep in range(a.reps):
+        for name, kind, script, np_, steps in cases:
+            binary = mb.LIGGGHTS if kind == "lig" else mb.LAMMPS
+            d = wd / name.replace(" ", "_").replace("/", "-")
+            wall, out, log = mb.run(binary, script, d, np_=np_)
+            r = mb.parse_log(log)
+            r["wall"] = wall
+            if kind == "lig" and "atoms" in r:
+                r["lost"] = r["atoms"] != len(pos)
+            print(f"  rep {rep + 1} {name:32s} loop {r['loop']:.3f} s  Pair {r.get('Pair', 0):.3f}",
+                  flush=True)
+            if name not in best or r["loop"] < best[name]["loop"]:
+                best[name] = r
+
+    rows = []
+    print("\n| case | ranks | steps | loop s | particle-steps/s | Pair | Neigh | Comm | Outpt | Other | "
+          "list entries (1st list) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, kind, script, np_, steps in cases:
+        r = best[name]
+        ps = r["atoms"] * r["steps"] / r["loop"]
+        other = r.get("Other", r.get("Modify", 0.0) + r.get("Other", 0.0))
+        if kind == "lmp":
+            other = r.get("Modify", 0.0) + r.get("Other", 0.0)
+        print(f"| {name} | {np_} | {r['steps']} | {r['loop']:.3f} | {ps:.3g} | {r.get('Pair', 0):.3f} | "
+              f"{r.get('Neigh', 0):.3f} | {r.get('Comm', 0):.3f} | {r.get('Outpt', 0):.4f} | "
+              f"{other:.3f} | {r.get('total_neighbors', float('nan')):.0f} |")
+        rows.append(dict(name=name, ranks=np_, particle_steps_per_s=ps, **r))
+
+    def g(n, k="loop"):
+        return best[n][k] if n in best else float("nan")
+
+    res = {"npairs": npairs, "npairs_mr_mr": npairs_mr, "npairs_cut_skin": npairs_skin,
+           "ncontact_skin": ncontact_skin, "natoms": len(pos), "steps": a.steps,
+           "pair_steps": a.pair_steps, "rows": rows}
+    ns_alone = g("mr/dipole alone np1", "Pair") / a.pair_steps / npairs * 1e9
+    ns_diff = (g("external np1", "Pair") - g("none np1", "Pair")) / a.steps / npairs * 1e9
+    ns_lmp = g("lammps lj/cut/dipole/cut np1", "Pair") / a.pair_steps / npairs * 1e9
+    list_entries = best["mr/dipole alone np1"].get("total_neighbors", float("nan"))
+    res.update(ns_per_pair_alone=ns_alone, ns_per_pair_diff=ns_diff, ns_per_pair_lammps=ns_lmp,
+               dipole_list_entries=list_entries)
+    print(f"\nmr/dipole ns per pair inside the cutoff ({npairs} pairs), serial:")
+    print(f"  pair alone, frozen positions: {ns_alone:.1f} ns/pair "
+          f"({g('mr/dipole alone np1', 'Pair') / a.pair_steps / list_entries * 1e9:.1f} ns per "
+          f"list entry; the newton-off half list holds {list_entries:.0f} entries, periodic "
+          f"images of cross-boundary pairs twice)")
+    print(f"  Pair(external) - Pair(none) in the shear cell: {ns_diff:.1f} ns/pair")
+    if not a.no_lammps:
+        print(f"  LAMMPS lj/cut/dipole/cut eps 0, same positions and cutoffs: {ns_lmp:.1f} ns/pair "
+              f"(mr/dipole / LAMMPS = {ns_alone / ns_lmp:.2f})   target <= 10 ns/pair")
+    on_off = g("external np1") / g("none np1")
+    on_off_local = g("local np1") / g("none np1")
+    res.update(field_on_over_off=on_off, local_over_off=on_off_local)
+    print(f"field-on / field-off wall (np1): external {on_off:.2f}x, local {on_off_local:.2f}x   "
+          "target <= 1.5x")
+    if not a.no_np2:
+        for magn in ("none", "external", "local"):
+            eff = g(f"{magn} np1") / (2 * g(f"{magn} np2"))
+            res[f"efficiency_np2_{magn}"] = eff
+            print(f"2-rank efficiency, {magn}: {eff * 100:.0f} %   target >= 85 %")
+    key = "external np2" if not a.no_np2 else "external np1"
+    sps = g(key) / a.steps
+    for dt in (2e-10, 2.5e-11):
+        nst = 50e-6 / dt
+        mins = nst * sps / 60
+        res[f"minutes_50us_dt{dt:g}"] = mins
+        print(f"50 us simulated at dt {dt:g} s ({nst:.0f} steps), {key}: {mins:.1f} min wall "
+              f"(extrapolated from {sps * 1e3:.2f} ms/step measured over {a.steps} steps)   "
+              "target <= 10 min")
+    # neighbour lists: the gran list in the hybrid run vs the gran-only run
+    res["gran_list_none"] = g("none np1", "total_neighbors")
+    res["gran_list_hybrid"] = g("external np1", "total_neighbors")
+    print(f"granular neighbour list entries: gran alone {res['gran_list_none']:.0f}, in "
+          f"hybrid/overlay with mr/dipole {res['gran_list_hybrid']:.0f}; dipole list "
+          f"{list_entries:.0f} (pairs within contact+skin {ncontact_skin}, within cutoff+skin "
+          f"{npairs_skin})")
+    if a.json:
+        Path(a.json).write_text(json.dumps(res, indent=1, default=float))
+
+
+if __name__ == "__main__":
+    main()
