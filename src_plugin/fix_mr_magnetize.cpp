@@ -352,13 +352,10 @@ void FixMRMagnetize::solve_local()
   bool diverged = false;
   // Converged moments are kept as they are (the last sweep is not applied),
   // so a continued or restarted run that starts from them does not move them.
-  double res_first = 0.0, scale_first = 0.0;
+  double scale_first = 0.0;
   while (it < max_iter_) {
     res = local_sweep();
-    if (it == 0) {
-      res_first = res;
-      scale_first = target_scale_;
-    }
+    if (it == 0) scale_first = target_scale_;
     ++it;
     if (!(res == res) || res > 1e3) {  // NaN or runaway (e.g. chi beyond the point-dipole limit)
       diverged = true;
@@ -367,10 +364,10 @@ void FixMRMagnetize::solve_local()
     if (res < tolerance_) break;
     apply_relaxed_sweep();
   }
-  // Out of sweeps and worse than at the start, or the moments still growing
-  // (an unbounded linear curve past the point-dipole limit): the fixed point repels.
-  if (!diverged && res >= tolerance_ && it > 1 &&
-      (res > res_first || target_scale_ > 10.0 * scale_first))
+  // Out of sweeps with the moments still growing (an unbounded linear curve past
+  // the point-dipole limit): the fixed point repels. A slowly converging solve is
+  // not reset: the next step continues from where this one stopped.
+  if (!diverged && res >= tolerance_ && it > 1 && target_scale_ > 10.0 * scale_first)
     diverged = true;
   last_iterations_ = it;
   last_residual_ = res;
