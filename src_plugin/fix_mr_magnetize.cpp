@@ -29,7 +29,7 @@ const int RESTART_VERSION = 1;
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
-      max_iter_(50), relax_(0.5), have_moments_(false), fix_moment_(0), list_(0), pair_(0),
+      max_iter_(50), relax_(0.5), have_moments_(false), moments_step_(-1), fix_moment_(0), list_(0), pair_(0),
       target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 4 || strcmp(arg[3], "field") != 0)
@@ -266,6 +266,15 @@ void FixMRMagnetize::set_external_moments()
   }
   for (int k = 0; k < 3; ++k) Hlast_[k] = H_[k];
   have_moments_ = true;
+  moments_step_ = update->ntimestep;
+}
+
+bool FixMRMagnetize::aligned_moments(double *dir) const
+{
+  if (mode_ != MODE_EXTERNAL) return false;
+  const double Hmag = std::sqrt(MR::dot3(Hlast_, Hlast_));
+  for (int k = 0; k < 3; ++k) dir[k] = Hmag > 0.0 ? Hlast_[k] / Hmag : 0.0;
+  return true;
 }
 
 // One Jacobi sweep: the target moments f(|H_i|) V_i H_i/|H_i| with
@@ -338,6 +347,7 @@ void FixMRMagnetize::apply_relaxed_sweep()
     for (int k = 0; k < 3; ++k) mom[i][k] += relax_ * (newmom_[3 * i + k] - mom[i][k]);
   }
   fix_moment_->do_forward_comm();
+  moments_step_ = update->ntimestep;
 }
 
 void FixMRMagnetize::solve_local()

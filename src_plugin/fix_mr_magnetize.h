@@ -36,6 +36,11 @@ class FixMRMagnetize : public Fix {
   // name of the fix property/atom (3-vector, A m^2) all mr/magnetize fixes share
   static const char *const MOMENT_PROPERTY;
   const double *applied_field() const { return H_; }  // A/m, this step
+  // Step at which the moments last changed (for pair mr/dipole's `every`).
+  bigint moments_step() const { return moments_step_; }
+  // True if every moment of the group lies along one unit vector dir (mode
+  // external): pair mr/dipole then uses its aligned kernel.
+  bool aligned_moments(double *dir) const;
 
  private:
   enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
@@ -51,6 +56,7 @@ class FixMRMagnetize : public Fix {
   double H_[3];     // field this step
   double Hlast_[3]; // field the moments were last computed for
   bool have_moments_;
+  bigint moments_step_;
 
   class FixPropertyAtom *fix_moment_;
   class NeighList *list_;

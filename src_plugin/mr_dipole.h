@@ -76,14 +76,6 @@ inline void add_dipole_H(const double *del, double rsq, const double *m, double 
 // distance), mjx,mjy,mjz = m_j; mi = m_i. Out: F (force on i), Ti = m_i x B_j(r_i),
 // Tj = m_j x B_i(r_j), U (pair energy). Same formulas as dipole_pair; the guard
 // is applied as 1/r_eval = min(1/r, 1/sig).
-#if defined(__GNUC__) && !defined(__clang__)
-// Asks for sqrt without errno so the loop can vectorize. GCC 12 does not honour
-// this per function (only -fno-math-errno on the command line does); measured
-// on the 28 % suspension, neither that nor -march=native changed the pair time.
-#pragma GCC push_options
-#pragma GCC optimize("no-math-errno")
-#define MR_BATCH_POP 1
-#endif
 inline __attribute__((noinline)) void dipole_pair_batch(int n, const double *dx, const double *dy, const double *dz,
                               const double *rsq, const double *sig, const double *mjx,
                               const double *mjy, const double *mjz, const double *mi,
@@ -120,10 +112,39 @@ inline __attribute__((noinline)) void dipole_pair_batch(int n, const double *dx,
     U[k] = r3 * (mij - 3.0 * mm);
   }
 }
-#ifdef MR_BATCH_POP
-#pragma GCC pop_options
-#undef MR_BATCH_POP
-#endif
+// Batch form for moments all along one unit vector h, m = mu h (mode external
+// in a uniform field): with c = h.e and s = k mu_i mu_j / r^3,
+//   F_i = 3 s / r [2 c h + (1 - 5 c^2) e],  U = s (1 - 3 c^2),
+//   T_i = T_j = h x (3 c s e),
+// so only the vector A = 3 c s e is returned for the torques (the caller sums
+// A over partners and takes h x sum once per atom). Same guard as dipole_pair.
+inline void dipole_pair_aligned_batch(int n, const double *dx, const double *dy,
+                                      const double *dz, const double *rsq, const double *sig,
+                                      const double *muj, double mui, const double *h,
+                                      double *Fx, double *Fy, double *Fz, double *Ax,
+                                      double *Ay, double *Az, double *U)
+{
+  const double hx = h[0], hy = h[1], hz = h[2];
+  const double kmui = MU0_OVER_4PI * mui;
+  for (int k = 0; k < n; ++k) {
+    const double rinv = 1.0 / std::sqrt(rsq[k]);
+    const double sinv = 1.0 / sig[k];
+    const double re = rinv < sinv ? rinv : sinv;
+    const double ex = dx[k] * rinv, ey = dy[k] * rinv, ez = dz[k] * rinv;
+    const double c = hx * ex + hy * ey + hz * ez;
+    const double s = kmui * muj[k] * (re * re * re);
+    const double f = 3.0 * s * re;
+    const double a = f * 2.0 * c, b = f * (1.0 - 5.0 * c * c);
+    Fx[k] = a * hx + b * ex;
+    Fy[k] = a * hy + b * ey;
+    Fz[k] = a * hz + b * ez;
+    const double t = 3.0 * c * s;
+    Ax[k] = t * ex;
+    Ay[k] = t * ey;
+    Az[k] = t * ez;
+    U[k] = s * (1.0 - 3.0 * c * c);
+  }
+}
 
 }  // namespace MR
 

@@ -14,6 +14,7 @@
 #include "neigh_list.h"
 #include "neigh_request.h"
 #include "neighbor.h"
+#include "update.h"
 
 #include "fix_mr_magnetize.h"
 #include "mr_args.h"
@@ -27,7 +28,8 @@ const char *const STYLE = "Pair mr/dipole";
 }
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
-    : Pair(lmp), cutoff_factor_(6.0), torque_(true), fix_moment_(0)
+    : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), last_eval_(-1), saved_eng_(0.0),
+      fix_moment_(0), stride_(0)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -66,8 +68,12 @@ void PairMRDipole::settings(int narg, char **arg)
     } else if (strcmp(kw, "torque") == 0) {
       torque_ = MR::parse_yes_no(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
       iarg += 2;
+    } else if (strcmp(kw, "every") == 0) {
+      every_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (every_ < 1) MR_FAIL(lmp, "%s: every must be >= 1, got %d", STYLE, every_);
+      iarg += 2;
     } else {
-      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque)", STYLE, kw);
+      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every)", STYLE, kw);
     }
   }
 }
@@ -154,141 +160,240 @@ void PairMRDipole::check_radii()
             "start a new 'run' after inserting or growing particles", STYLE);
 }
 
+// The common direction of all moments, if there is one (every fix in mode
+// external; fixes with zero field have zero moments and do not count).
+bool PairMRDipole::aligned_direction(double *h) const
+{
+  bool have = false;
+  for (size_t k = 0; k < fix_magnetize_.size(); ++k) {
+    double d[3];
+    if (!fix_magnetize_[k]->aligned_moments(d)) return false;
+    if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0) continue;
+    if (!have) {
+      h[0] = d[0], h[1] = d[1], h[2] = d[2];
+      have = true;
+    } else if (d[0] != h[0] || d[1] != h[1] || d[2] != h[2]) {
+      return false;
+    }
+  }
+  if (!have) h[0] = h[1] = 0.0, h[2] = 1.0;
+  return true;
+}
+
+// `every k`: a full evaluation is due at the first step of a run, on every
+// reneighboring (atom indices change), when any moment changed, when per-atom
+// energy/virial is asked for, and k steps after the last one.
+bool PairMRDipole::evaluation_due() const
+{
+  if (every_ <= 1 || update->setupflag || neighbor->ago == 0) return true;
+  if (eflag_atom || vflag_atom) return true;
+  if (update->ntimestep - last_eval_ >= every_) return true;
+  for (size_t k = 0; k < fix_magnetize_.size(); ++k)
+    if (fix_magnetize_[k]->moments_step() > last_eval_) return true;
+  return false;
+}
+
 void PairMRDipole::compute(int eflag, int vflag)
 {
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
 
   if (neighbor->ago == 0) check_radii();
-
-  double **x = atom->x;
+  const int nall = atom->nlocal + atom->nghost;
   double **f = atom->f;
   double **torque = atom->torque;
+
+  if (!evaluation_due()) {
+    // Replay the forces, torques, energy and virial of the last evaluation.
+    const double *sv = &saved_[0];
+    for (int i = 0; i < nall; ++i, sv += 6) {
+      f[i][0] += sv[0], f[i][1] += sv[1], f[i][2] += sv[2];
+      torque[i][0] += sv[3], torque[i][1] += sv[4], torque[i][2] += sv[5];
+    }
+    if (eflag_global) eng_vdwl += saved_eng_;
+    if (vflag_global)
+      for (int k = 0; k < 6; ++k) virial[k] += saved_virial_[k];
+  } else {
+    const bool keep = every_ > 1;
+    if (keep) {  // f and torque before, to keep this pair's share
+      saved_.resize(6 * (size_t)nall);
+      double *sv = &saved_[0];
+      for (int i = 0; i < nall; ++i, sv += 6) {
+        sv[0] = -f[i][0], sv[1] = -f[i][1], sv[2] = -f[i][2];
+        sv[3] = -torque[i][0], sv[4] = -torque[i][1], sv[5] = -torque[i][2];
+      }
+    }
+    const double eng0 = eng_vdwl;
+    double vir0[6];
+    for (int k = 0; k < 6; ++k) vir0[k] = virial[k];
+
+    double h[3];
+    if (aligned_direction(h)) evaluate_aligned(h);
+    else evaluate_general();
+
+    last_eval_ = update->ntimestep;
+    if (keep) {
+      double *sv = &saved_[0];
+      for (int i = 0; i < nall; ++i, sv += 6) {
+        sv[0] += f[i][0], sv[1] += f[i][1], sv[2] += f[i][2];
+        sv[3] += torque[i][0], sv[4] += torque[i][1], sv[5] += torque[i][2];
+      }
+      saved_eng_ = eng_vdwl - eng0;
+      for (int k = 0; k < 6; ++k) saved_virial_[k] = virial[k] - vir0[k];
+    }
+  }
+
+  if (torque_) add_external_torque();
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+// Positions + radius and moments + nonzero flag of owned and ghost atoms, packed
+// four to an atom, so the inner loops read contiguous memory.
+void PairMRDipole::pack_atoms()
+{
+  double **x = atom->x;
   double **mom = fix_moment_->array_atom;
   const double *radius = atom->radius;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-  const double cutf = 0.5 * cutoff_factor_;
-  const bool do_torque = torque_;
-
-  const int inum = list->inum;
-  const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-
-  // Per atom i: a branch-free pass gathers the partners inside the cutoff
-  // (structure of arrays), MR::dipole_pair_batch evaluates them in one
-  // vectorizable loop, a third pass scatters. Positions, radii and moments of
-  // owned and ghost atoms are first copied to contiguous arrays.
-  const int nall = nlocal + atom->nghost;
-  static std::vector<double> xr, mr;
-  static std::vector<double> buf;
-  static std::vector<int> bidx;
-  if ((int)xr.size() < 4 * nall) {
-    xr.resize(4 * nall + 400);
-    mr.resize(4 * nall + 400);
-  }
-  double *const xs = &xr[0];
-  double *const ms = &mr[0];
+  const int nall = atom->nlocal + atom->nghost;
+  xs_.resize(4 * (size_t)nall);
+  ms_.resize(4 * (size_t)nall);
   for (int k = 0; k < nall; ++k) {
-    xs[4 * k] = x[k][0];
-    xs[4 * k + 1] = x[k][1];
-    xs[4 * k + 2] = x[k][2];
-    xs[4 * k + 3] = radius[k];
-    ms[4 * k] = mom[k][0];
-    ms[4 * k + 1] = mom[k][1];
-    ms[4 * k + 2] = mom[k][2];
-    ms[4 * k + 3] = (mom[k][0] != 0.0 || mom[k][1] != 0.0 || mom[k][2] != 0.0) ? 1.0 : 0.0;
+    double *xk = &xs_[4 * k], *mk = &ms_[4 * k];
+    xk[0] = x[k][0], xk[1] = x[k][1], xk[2] = x[k][2], xk[3] = radius[k];
+    mk[0] = mom[k][0], mk[1] = mom[k][1], mk[2] = mom[k][2];
+    mk[3] = (mom[k][0] != 0.0 || mom[k][1] != 0.0 || mom[k][2] != 0.0) ? 1.0 : 0.0;
   }
   int maxj = 0;
-  for (int ii = 0; ii < inum; ++ii)
-    if (numneigh[ilist[ii]] > maxj) maxj = numneigh[ilist[ii]];
-  const int stride = maxj + 8;
-  if ((int)buf.size() < 17 * stride) buf.resize(17 * stride);
-  if ((int)bidx.size() < stride) bidx.resize(stride);
-  double *const bdx = &buf[0], *const bdy = bdx + stride, *const bdz = bdy + stride;
-  double *const brsq = bdz + stride, *const bsig = brsq + stride;
-  double *const bmx = bsig + stride, *const bmy = bmx + stride, *const bmz = bmy + stride;
-  double *const Fx = bmz + stride, *const Fy = Fx + stride, *const Fz = Fy + stride;
-  double *const Tix = Fz + stride, *const Tiy = Tix + stride, *const Tiz = Tiy + stride;
-  double *const Tjx = Tiz + stride, *const Tjy = Tjx + stride, *const Tjz = Tjy + stride;
-  double *const U = Fx;  // energy reuses a slot below only when evflag (see scatter)
-  static std::vector<double> ubuf;
-  if ((int)ubuf.size() < stride) ubuf.resize(stride);
-  double *const Ub = &ubuf[0];
-  (void)U;
-  int *const bj = &bidx[0];
+  for (int ii = 0; ii < list->inum; ++ii)
+    if (list->numneigh[list->ilist[ii]] > maxj) maxj = list->numneigh[list->ilist[ii]];
+  stride_ = maxj + 8;
+  batch_.resize(NBATCH * (size_t)stride_);
+  bj_.resize(stride_);
+}
 
-  for (int ii = 0; ii < inum; ++ii) {
-    const int i = ilist[ii];
-    const double *mi = ms + 4 * i;
-    if (mi[3] == 0.0) continue;
-    const double xi = xs[4 * i], yi = xs[4 * i + 1], zi = xs[4 * i + 2], ri = xs[4 * i + 3];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-
-    int n = 0;
-    for (int jj = 0; jj < jnum; ++jj) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double *xj = xs + 4 * j;
-      const double dx = xi - xj[0], dy = yi - xj[1], dz = zi - xj[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double sigma = ri + xj[3];
-      const double rc = cutf * sigma;
-      const double *mj = ms + 4 * j;
-      bj[n] = j;
-      bdx[n] = dx;
-      bdy[n] = dy;
-      bdz[n] = dz;
-      brsq[n] = rsq;
-      bsig[n] = sigma;
-      bmx[n] = mj[0];
-      bmy[n] = mj[1];
-      bmz[n] = mj[2];
-      n += (rsq < rc * rc) & (rsq != 0.0) & (mj[3] != 0.0);
+// The partners of i inside the cutoff (branch-free: every candidate is written,
+// the count advances only for real partners). Fills the first columns of the
+// batch: dx dy dz rsq sigma and mu (aligned: m_j.h) or mx my mz.
+int PairMRDipole::gather(int i, const double *h)
+{
+  const double *xs = &xs_[0], *ms = &ms_[0];
+  const double xi = xs[4 * i], yi = xs[4 * i + 1], zi = xs[4 * i + 2], ri = xs[4 * i + 3];
+  const double cutf = 0.5 * cutoff_factor_;
+  const int *jlist = list->firstneigh[i];
+  const int jnum = list->numneigh[i];
+  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
+  double *m0 = col(5), *m1 = col(6), *m2 = col(7);
+  int *bj = &bj_[0];
+  int n = 0;
+  for (int jj = 0; jj < jnum; ++jj) {
+    const int j = jlist[jj] & NEIGHMASK;
+    const double *xj = xs + 4 * j, *mj = ms + 4 * j;
+    const double ddx = xi - xj[0], ddy = yi - xj[1], ddz = zi - xj[2];
+    const double r2 = ddx * ddx + ddy * ddy + ddz * ddz;
+    const double sigma = ri + xj[3];
+    const double rc = cutf * sigma;
+    bj[n] = j;
+    dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, rsq[n] = r2, sig[n] = sigma;
+    if (h) {
+      m0[n] = mj[0] * h[0] + mj[1] * h[1] + mj[2] * h[2];
+    } else {
+      m0[n] = mj[0], m1[n] = mj[1], m2[n] = mj[2];
     }
-    if (n == 0) continue;
-    MR::dipole_pair_batch(n, bdx, bdy, bdz, brsq, bsig, bmx, bmy, bmz, mi, Fx, Fy, Fz, Tix, Tiy,
-                          Tiz, Tjx, Tjy, Tjz, Ub);
+    n += (r2 < rc * rc) & (r2 != 0.0) & (mj[3] != 0.0);
+  }
+  return n;
+}
 
-    double fix = 0.0, fiy = 0.0, fiz = 0.0, tix = 0.0, tiy = 0.0, tiz = 0.0;
+void PairMRDipole::evaluate_general()
+{
+  pack_atoms();
+  double **f = atom->f;
+  double **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const bool do_torque = torque_;
+  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
+  double *mx = col(5), *my = col(6), *mz = col(7);
+  double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Tix = col(11), *Tiy = col(12);
+  double *Tiz = col(13), *Tjx = col(14), *Tjy = col(15), *Tjz = col(16), *U = col(17);
+  const int *bj = &bj_[0];
+
+  for (int ii = 0; ii < list->inum; ++ii) {
+    const int i = list->ilist[ii];
+    const double *mi = &ms_[4 * i];
+    if (mi[3] == 0.0) continue;
+    const int n = gather(i, 0);
+    if (n == 0) continue;
+    MR::dipole_pair_batch(n, dx, dy, dz, rsq, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz,
+                          Tjx, Tjy, Tjz, U);
+    double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
     for (int k = 0; k < n; ++k) {
       const int j = bj[k];
-      fix += Fx[k];
-      fiy += Fy[k];
-      fiz += Fz[k];
-      const bool jown = newton_pair || j < nlocal;
-      if (jown) {
-        f[j][0] -= Fx[k];
-        f[j][1] -= Fy[k];
-        f[j][2] -= Fz[k];
-      }
-      if (do_torque) {
-        tix += Tix[k];
-        tiy += Tiy[k];
-        tiz += Tiz[k];
-        if (jown) {
-          torque[j][0] += Tjx[k];
-          torque[j][1] += Tjy[k];
-          torque[j][2] += Tjz[k];
-        }
+      fi[0] += Fx[k], fi[1] += Fy[k], fi[2] += Fz[k];
+      ti[0] += Tix[k], ti[1] += Tiy[k], ti[2] += Tiz[k];
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= Fx[k], f[j][1] -= Fy[k], f[j][2] -= Fz[k];
+        if (do_torque) torque[j][0] += Tjx[k], torque[j][1] += Tjy[k], torque[j][2] += Tjz[k];
       }
       if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton_pair, Ub[k], 0.0, Fx[k], Fy[k], Fz[k], bdx[k], bdy[k],
-                     bdz[k]);
+        ev_tally_xyz(i, j, nlocal, newton_pair, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+                     dz[k]);
     }
-    f[i][0] += fix;
-    f[i][1] += fiy;
-    f[i][2] += fiz;
-    if (do_torque) {
-      torque[i][0] += tix;
-      torque[i][1] += tiy;
-      torque[i][2] += tiz;
-    }
+    f[i][0] += fi[0], f[i][1] += fi[1], f[i][2] += fi[2];
+    if (do_torque) torque[i][0] += ti[0], torque[i][1] += ti[1], torque[i][2] += ti[2];
   }
+}
 
-  if (do_torque) add_external_torque();
-  if (vflag_fdotr) virial_fdotr_compute();
+void PairMRDipole::evaluate_aligned(const double *h)
+{
+  pack_atoms();
+  double **f = atom->f;
+  double **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton_pair = force->newton_pair;
+  const bool do_torque = torque_;
+  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
+  double *mu = col(5);
+  double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Ax = col(11), *Ay = col(12);
+  double *Az = col(13), *U = col(17);
+  const int *bj = &bj_[0];
+  // torque = h x (sum of A): the sums per atom first
+  tsum_.assign(3 * (size_t)nall, 0.0);
+  double *ts = &tsum_[0];
+
+  for (int ii = 0; ii < list->inum; ++ii) {
+    const int i = list->ilist[ii];
+    const double *mi = &ms_[4 * i];
+    if (mi[3] == 0.0) continue;
+    const int n = gather(i, h);
+    if (n == 0) continue;
+    const double mui = mi[0] * h[0] + mi[1] * h[1] + mi[2] * h[2];
+    MR::dipole_pair_aligned_batch(n, dx, dy, dz, rsq, sig, mu, mui, h, Fx, Fy, Fz, Ax, Ay, Az,
+                                  U);
+    double fi[3] = {0.0, 0.0, 0.0}, ai[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < n; ++k) {
+      const int j = bj[k];
+      fi[0] += Fx[k], fi[1] += Fy[k], fi[2] += Fz[k];
+      ai[0] += Ax[k], ai[1] += Ay[k], ai[2] += Az[k];
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= Fx[k], f[j][1] -= Fy[k], f[j][2] -= Fz[k];
+        ts[3 * j] += Ax[k], ts[3 * j + 1] += Ay[k], ts[3 * j + 2] += Az[k];
+      }
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, newton_pair, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+                     dz[k]);
+    }
+    f[i][0] += fi[0], f[i][1] += fi[1], f[i][2] += fi[2];
+    ts[3 * i] += ai[0], ts[3 * i + 1] += ai[1], ts[3 * i + 2] += ai[2];
+  }
+  if (!do_torque) return;
+  const int nt = newton_pair ? nall : nlocal;
+  for (int i = 0; i < nt; ++i) {
+    double t[3];
+    MR::cross3(h, ts + 3 * i, t);
+    torque[i][0] += t[0], torque[i][1] += t[1], torque[i][2] += t[2];
+  }
 }
 
 // m x mu0 H_ext of each fix's atoms; zero in mode external, where m is along H_ext.
@@ -341,16 +446,19 @@ void PairMRDipole::write_restart_settings(FILE *fp)
   const int t = torque_ ? 1 : 0;
   fwrite(&cutoff_factor_, sizeof(double), 1, fp);
   fwrite(&t, sizeof(int), 1, fp);
+  fwrite(&every_, sizeof(int), 1, fp);
 }
 
 void PairMRDipole::read_restart_settings(FILE *fp, const int, const int)
 {
   int t = 1;
   if (comm->me == 0) {
-    if (fread(&cutoff_factor_, sizeof(double), 1, fp) != 1 || fread(&t, sizeof(int), 1, fp) != 1)
+    if (fread(&cutoff_factor_, sizeof(double), 1, fp) != 1 || fread(&t, sizeof(int), 1, fp) != 1 ||
+        fread(&every_, sizeof(int), 1, fp) != 1)
       error->one(FLERR, "Pair mr/dipole: truncated restart file");
   }
   MPI_Bcast(&cutoff_factor_, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&t, 1, MPI_INT, 0, world);
+  MPI_Bcast(&every_, 1, MPI_INT, 0, world);
   torque_ = t != 0;
 }

@@ -12,6 +12,7 @@ PairStyle(mr/dipole,PairMRDipole)
 
 #include <vector>
 
+#include "lmptype.h"
 #include "pair.h"
 
 namespace LAMMPS_NS {
@@ -38,14 +39,31 @@ class PairMRDipole : public Pair {
  private:
   double cutoff_factor_;
   bool torque_;
-  std::vector<double> maxrad_;  // largest radius per type, sets the neighbor cutoff
+  int every_;                    // full evaluation every this many steps
+  bigint last_eval_;             // step of the last full evaluation
+  std::vector<double> saved_;    // its per-atom force and torque (every_ > 1)
+  double saved_eng_, saved_virial_[6];
+  std::vector<double> maxrad_;   // largest radius per type, sets the neighbor cutoff
   class FixPropertyAtom *fix_moment_;
   std::vector<class FixMRMagnetize *> fix_magnetize_;
+
+  // inner-loop work space: packed atoms, one batch of partners (columns)
+  enum { NBATCH = 18 };
+  std::vector<double> xs_, ms_, batch_, tsum_;
+  std::vector<int> bj_;
+  int stride_;
+  double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
   void allocate();
   void set_type_radii();
   void check_radii();
   void add_external_torque();
+  bool aligned_direction(double *h) const;
+  bool evaluation_due() const;
+  void pack_atoms();
+  int gather(int i, const double *h);
+  void evaluate_general();
+  void evaluate_aligned(const double *h);
 };
 
 }  // namespace LAMMPS_NS

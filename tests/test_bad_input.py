@@ -163,6 +163,8 @@ CASES = [
     ("pair-missing-torque-value", pair_style("cutoff_factor 6 torque"),
      ["mr/dipole", "torque", "missing"]),
     ("pair-cutoff-two", pair_style("cutoff_factor 2"), ["mr/dipole", "cutoff_factor", "got 2"]),
+    ("pair-every-zero", pair_style("every 0"), ["mr/dipole", "every", "got 0"]),
+    ("pair-every-not-integer", pair_style("every 2.5"), ["mr/dipole", "every", "2.5"]),
     ("pair-cutoff-inside-contact", pair_style("cutoff_factor 1.5"),
      ["mr/dipole", "cutoff_factor", "1.5"]),
     ("pair-cutoff-negative", pair_style("cutoff_factor -6"), ["mr/dipole", "cutoff_factor", "-6"]),
