@@ -1,0 +1,59 @@
+"""Every deck of input_decks/ rejects a missing required -var with a clear
+message, and names an unknown choice before stopping."""
+import subprocess
+
+import pytest
+
+from mrharness import ROOT, run_lmp
+
+DECKS = ROOT / "input_decks"
+TINY = dict(mrdir=str(DECKS), Lx="25e-6", Ly="10e-6", Lz="20e-6", phi="0.05", t_run="0")
+
+
+@pytest.mark.parametrize("deck,given,missing", [
+    ("in.shear_cell", {"field": "on"}, "V"),
+    ("in.shear_cell", {"V": "0.1"}, "field"),
+    ("in.chain", {}, "V"),
+])
+def test_missing_required_var(binary, tmp_path, deck, given, missing):
+    r = run_lmp((DECKS / deck).read_text(), tmp_path, variables=dict(TINY, **given),
+                check=False)
+    assert r.returncode != 0
+    msg = r.error_message()
+    assert msg.startswith(f"-var {missing} is required"), r.output[-1500:]
+    assert f"-var {missing} " in msg and "e.g." in msg
+
+
+@pytest.mark.parametrize("deck,var,value", [
+    ("in.shear_cell", "field", "maybe"),
+    ("in.shear_cell", "ybound", "open"),
+    ("in.shear_cell", "magwalls", "perhaps"),
+    ("in.chain", "contact", "spring"),
+])
+def test_unknown_choice_is_named(binary, tmp_path, deck, var, value):
+    v = dict(TINY, V="0", field="off")
+    v[var] = value
+    r = run_lmp((DECKS / deck).read_text(), tmp_path, variables=v, check=False)
+    assert r.returncode != 0
+    assert f"check: -var {var} = {value} (allowed:" in r.output
+    assert "Label wasn't found" in r.error_message()
+
+
+def test_plugin_rejects_bad_pass_through_value(binary, tmp_path):
+    """Choices passed straight to the mr/ styles are checked there."""
+    v = dict(TINY, V="0", field="on", vorticity="double")
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
+    assert r.returncode != 0
+    assert "vorticity" in r.error_message() and "double" in r.error_message()
+
+
+def test_wall_lattice_mismatch_rejected(binary, tmp_path):
+    v = dict(TINY, V="0", field="off", Lx="27e-6")
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
+    assert r.returncode != 0 and "multiples of the wall lattice spacing" in r.error_message()
+
+
+def test_scripts_parse():
+    for p in [DECKS / "sweep.py", DECKS / "mrcell_pack.py", ROOT / "examples" / "demo.py",
+              ROOT / "examples" / "scenes.py"] + sorted(DECKS.glob("study_*.py")):
+        subprocess.run(["/usr/bin/python3", "-m", "py_compile", str(p)], check=True)
