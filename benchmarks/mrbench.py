@@ -167,7 +167,7 @@ def liggghts_deck(data, nsteps, dt=2e-10, magnetism="external", cutoff=6.0, V=0.
                   H=H_PAPER, eta=1e-3, skin=1e-6, torque="yes", tolerance=1e-6, Efac=1.0,
                   model="three_domain", demag="none", magwalls=True, thermo=None,
                   extra="", Lz=LZ, Lx=LX, Ly=LY, dump=None, integrate=True, gran=True,
-                  mag_extra=""):
+                  mag_extra="", pair_extra=""):
     """Shear cell on a data file. magnetism: none | external | local.
     Efac scales Young's modulus (softened contacts). integrate=False keeps
     every atom in place (pair-only timing)."""
@@ -190,7 +190,7 @@ def liggghts_deck(data, nsteps, dt=2e-10, magnetism="external", cutoff=6.0, V=0.
          f"group magnetic type {magtypes}"]
     if mag and gran:
         L += [f"pair_style hybrid/overlay gran model hertz tangential history mr/dipole "
-              f"cutoff_factor {cutoff:g} torque {torque}",
+              f"cutoff_factor {cutoff:g} torque {torque} {pair_extra}",
               "pair_coeff * * gran", "pair_coeff * * mr/dipole"]
     elif mag:
         L += [f"pair_style mr/dipole cutoff_factor {cutoff:g} torque {torque}", "pair_coeff * *"]

@@ -44,6 +44,8 @@ def main():
     ap.add_argument("--json", default=None)
     ap.add_argument("--no-lammps", action="store_true")
     ap.add_argument("--no-np2", action="store_true")
+    ap.add_argument("--every", default="10", help="comma list of mr/dipole 'every k' cases ('' none)")
+    ap.add_argument("--local-steps", type=int, default=100, help="steps of the (slow) local cases")
     a = ap.parse_args()
 
     wd = Path(a.workdir)
@@ -69,9 +71,15 @@ def main():
     cases = []
     for np_ in ([1] if a.no_np2 else [1, 2]):
         for magn in ("none", "external", "local"):
+            n = a.local_steps if magn == "local" else a.steps
             cases.append((f"{magn} np{np_}", "lig",
-                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism=magn,
-                                           cutoff=a.cutoff), np_, a.steps))
+                          mb.liggghts_deck("../data.sus", n, dt=DT, magnetism=magn,
+                                           cutoff=a.cutoff), np_, n))
+        for k in [int(v) for v in a.every.split(",") if v.strip()]:
+            cases.append((f"external every{k} np{np_}", "lig",
+                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
+                                           cutoff=a.cutoff, pair_extra=f"every {k}"),
+                          np_, a.steps))
     cases.append(("mr/dipole alone np1", "lig",
                   mb.liggghts_deck("../data.sus", a.pair_steps, magnetism="external", gran=False,
                                    integrate=False, cutoff=a.cutoff), 1, a.pair_steps))
@@ -114,6 +122,9 @@ def main():
     def g(n, k="loop"):
         return best[n][k] if n in best else float("nan")
 
+    def per_step(n):
+        return best[n]["loop"] / best[n]["steps"] if n in best else float("nan")
+
     res = {"npairs": npairs, "npairs_mr_mr": npairs_mr, "npairs_cut_skin": npairs_skin,
            "ncontact_skin": ncontact_skin, "natoms": len(pos), "steps": a.steps,
            "pair_steps": a.pair_steps, "rows": rows}
@@ -132,25 +143,26 @@ def main():
     if not a.no_lammps:
         print(f"  LAMMPS lj/cut/dipole/cut eps 0, same positions and cutoffs: {ns_lmp:.1f} ns/pair "
               f"(mr/dipole / LAMMPS = {ns_alone / ns_lmp:.2f})   target <= 10 ns/pair")
-    on_off = g("external np1") / g("none np1")
-    on_off_local = g("local np1") / g("none np1")
-    res.update(field_on_over_off=on_off, local_over_off=on_off_local)
-    print(f"field-on / field-off wall (np1): external {on_off:.2f}x, local {on_off_local:.2f}x   "
-          "target <= 1.5x")
+    magcases = [n for n, *_ in cases if n.endswith("np1") and n.startswith(("external", "local"))]
+    for n in magcases:
+        ratio = per_step(n) / per_step("none np1")
+        res[f"on_over_off {n}"] = ratio
+        print(f"field-on / field-off time per step (np1): {n[:-4]} {ratio:.2f}x   target <= 1.5x")
     if not a.no_np2:
-        for magn in ("none", "external", "local"):
-            eff = g(f"{magn} np1") / (2 * g(f"{magn} np2"))
-            res[f"efficiency_np2_{magn}"] = eff
-            print(f"2-rank efficiency, {magn}: {eff * 100:.0f} %   target >= 85 %")
-    key = "external np2" if not a.no_np2 else "external np1"
-    sps = g(key) / a.steps
-    for dt in (2e-10, 2.5e-11):
-        nst = 50e-6 / dt
-        mins = nst * sps / 60
-        res[f"minutes_50us_dt{dt:g}"] = mins
-        print(f"50 us simulated at dt {dt:g} s ({nst:.0f} steps), {key}: {mins:.1f} min wall "
-              f"(extrapolated from {sps * 1e3:.2f} ms/step measured over {a.steps} steps)   "
-              "target <= 10 min")
+        for n in [c for c, *_ in cases if c.endswith("np1") and c != "mr/dipole alone np1"
+                  and not c.startswith("lammps")]:
+            eff = per_step(n) / (2 * per_step(n[:-1] + "2"))
+            res[f"efficiency_np2 {n[:-4]}"] = eff
+            print(f"2-rank efficiency, {n[:-4]}: {eff * 100:.0f} %   target >= 85 %")
+    for key in [c for c, *_ in cases if c.startswith("external")]:
+        sps = per_step(key)
+        for dt in (2e-10, 2.5e-11):
+            nst = 50e-6 / dt
+            mins = nst * sps / 60
+            res[f"minutes_50us_dt{dt:g} {key}"] = mins
+            print(f"50 us simulated at dt {dt:g} s ({nst:.0f} steps), {key}: {mins:.1f} min wall "
+                  f"(extrapolated from {sps * 1e3:.3f} ms/step measured over {best[key]['steps']} "
+                  "steps)   target <= 10 min")
     # neighbour lists: the gran list in the hybrid run vs the gran-only run
     res["gran_list_none"] = g("none np1", "total_neighbors")
     res["gran_list_hybrid"] = g("external np1", "total_neighbors")

@@ -6,7 +6,10 @@ a time (--jobs; each run may itself be an mpirun -np k, --np), shows progress,
 and writes one CSV of the steady stress with its error bar.  Each run has its
 own folder OUT/<run>/ holding params.json, the run's stress.txt and log, and a
 `done` marker written only when the run ended cleanly; a second call resumes:
-finished runs are not redone, unfinished ones are restarted from scratch.
+finished runs are not redone, unfinished ones continue from their newest restart
+(periodic ones with --var checkpoint=N, a multiple of nout; or the one LIGGGHTS
+writes when the sweep is interrupted, since the sweep stops its runs with SIGTERM),
+and start again from scratch only when there is none.
 The CSV is rebuilt from the run folders every time, one row per planned run.
 
   sweep.py --out sweep_paper                 # 8 shear rates 1e3..1e5 1/s, on and off
@@ -29,6 +32,7 @@ import csv
 import json
 import math
 import os
+import re
 import shlex
 import shutil
 import signal
@@ -140,11 +144,13 @@ def plan_runs(args):
     return runs
 
 
-def command(args, run):
+def command(args, run, resume=False):
     cmd = [args.binary, "-in", str(Path(args.deck).resolve()), "-log", "log.liggghts",
            "-screen", "screen.txt"]
     for k, v in run["params"].items():
         cmd += ["-var", k, str(v)]
+    if resume:
+        cmd += ["-var", "resume", "yes"]
     if args.np > 1:
         cmd = shlex.split(args.mpirun) + ["-np", str(args.np)] + cmd
     return cmd
@@ -209,6 +215,17 @@ def stale_process(rdir):
     pidf.unlink(missing_ok=True)
 
 
+def checkpoint_step(rdir):
+    """Newest restart the deck can continue from (periodic restart.N or the one LIGGGHTS
+    wrote on SIGTERM), or 0."""
+    steps = [0]
+    for p in rdir.glob("restart*"):
+        m = re.match(r"^restart(?:\.|_forced_liggghts_)(\d+)(?:\.data)?$", p.name)
+        if m:
+            steps.append(int(m.group(1)))
+    return max(steps)
+
+
 def reset_run(rdir):
     for p in rdir.iterdir():
         if p.name == "params.json":
@@ -271,14 +288,21 @@ def run_local(args, out, runs):
                 run = todo.pop(0)
                 rdir = out / run["run"]
                 stale_process(rdir)
-                write_params(rdir, args, run)
-                reset_run(rdir)
-                p = subprocess.Popen(command(args, run), cwd=rdir, stdout=subprocess.DEVNULL,
+                ckpt = checkpoint_step(rdir) if (rdir / "params.json").exists() else 0
+                if ckpt and not (rdir / "failed").exists():
+                    print(f"  resume {run['run']} from its checkpoint at step {ckpt}", flush=True)
+                else:
+                    ckpt = 0
+                    write_params(rdir, args, run)
+                    reset_run(rdir)
+                p = subprocess.Popen(command(args, run, resume=bool(ckpt)), cwd=rdir,
+                                     stdout=subprocess.DEVNULL,
                                      stderr=open(rdir / "stderr.txt", "w"),
                                      start_new_session=True)
                 (rdir / "running.pid").write_text(f"{p.pid}\n")
                 active[p.pid] = (p, run, time.time())
-                print(f"  start {run['run']}", flush=True)
+                if not ckpt:
+                    print(f"  start {run['run']}", flush=True)
             time.sleep(0.2)
             for pid, (p, run, t0) in list(active.items()):
                 rc = p.poll()
@@ -327,7 +351,7 @@ def run_local(args, out, runs):
 # ----------------------------------------------------------------- Slurm
 def write_slurm(args, out, runs, path):
     lines = ["#!/bin/bash",
-             f"#SBATCH --job-name=mr_sweep",
+             "#SBATCH --job-name=mr_sweep",
              f"#SBATCH --array=0-{len(runs) - 1}",
              f"#SBATCH --ntasks={args.np}",
              f"#SBATCH --time={args.slurm_time}",
@@ -349,9 +373,16 @@ def write_slurm(args, out, runs, path):
               'DIR="${RUNS[$SLURM_ARRAY_TASK_ID]}"',
               'cd "$DIR" || exit 1',
               '[ -f done ] && { echo "already done: $DIR"; exit 0; }',
-              'find . -mindepth 1 ! -name params.json -delete',
+              '# a task killed at its time limit (Slurm sends SIGTERM first: LIGGGHTS then',
+              '# writes a restart) continues from its newest restart when resubmitted',
+              'RESUME=""',
+              'if ls restart.* restart_forced_liggghts_*.data >/dev/null 2>&1; then',
+              '  echo "resuming $DIR from its last restart"; RESUME="-var resume yes"',
+              'else',
+              '  find . -mindepth 1 ! -name params.json -delete',
+              'fi',
               't0=$(date +%s)',
-              'eval "${CMDS[$SLURM_ARRAY_TASK_ID]}"',
+              'eval "${CMDS[$SLURM_ARRAY_TASK_ID]} $RESUME"',
               'rc=$?',
               'if [ $rc -eq 0 ] && [ -s stress.txt ]; then',
               '  echo "{\\"returncode\\": 0, \\"wall_s\\": $(( $(date +%s) - t0 ))}" > done',

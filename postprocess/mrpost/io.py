@@ -22,7 +22,7 @@ import os
 import re
 import warnings
 from dataclasses import dataclass, field
-from typing import Dict, Iterator, List, Optional, Sequence
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -553,6 +553,71 @@ class Table:
         return {k: self.data[:, i] for i, k in enumerate(keys)}
 
 
+_SEGMENT = re.compile(r"^(?P<stem>.+)\.seg(?P<step>\d+)(?P<ext>\.[^./]+)$")
+
+
+def table_segments(path) -> List[Tuple[int, str]]:
+    """The segments that resumed runs wrote beside the table ``path``: a deck resumed from a
+    restart at step S writes ``stress.segS.txt`` next to ``stress.txt``. Sorted by S."""
+    path = os.fspath(path)
+    folder, name = os.path.split(path)
+    stem, ext = os.path.splitext(name)
+    out = []
+    for f in os.listdir(folder or "."):
+        m = _SEGMENT.match(f)
+        if m and m.group("stem") == stem and m.group("ext") == ext:
+            out.append((int(m.group("step")), os.path.join(folder, f)))
+    return sorted(out)
+
+
+def _merged_lines(path) -> List[str]:
+    """Lines of ``path`` continued by its segments: each file contributes its rows up to the
+    step at which the next segment starts (later rows belong to a trajectory that was
+    interrupted and rerun from the restart), so no row is lost or repeated. Incomplete last
+    lines (a run killed while writing) are dropped."""
+    files = [(None, os.fspath(path))] + table_segments(path)
+    lines: List[str] = []
+    for k, (_, f) in enumerate(files):
+        upto = files[k + 1][0] if k + 1 < len(files) else None
+        with _open_text(f) as fh:
+            text = fh.read()
+        body = text.splitlines(keepends=True)
+        if body and not body[-1].endswith("\n"):
+            body = body[:-1]
+        for ln in body:
+            if ln.lstrip().startswith("#"):
+                if k == 0:
+                    lines.append(ln)
+                continue
+            tok = ln.split(None, 1)
+            if not tok:
+                continue
+            try:
+                step = int(float(tok[0]))
+            except ValueError:
+                lines.append(ln)
+                continue
+            if upto is None or step <= upto:
+                lines.append(ln)
+    return lines
+
+
+def merge_table_segments(path) -> int:
+    """Fold the segments of a resumed run into ``path`` (written atomically) and delete them.
+    Returns the number of segments merged."""
+    segs = table_segments(path)
+    if not segs:
+        return 0
+    lines = _merged_lines(path)
+    tmp = os.fspath(path) + ".tmp"
+    with open(tmp, "w") as fh:
+        fh.writelines(lines)
+    os.replace(tmp, path)
+    for _, f in segs:
+        os.unlink(f)
+    return len(segs)
+
+
 def read_ave_time(path, columns: Optional[Sequence[str]] = None) -> Table:
     """Read a ``fix ave/time`` file in scalar mode.
 
@@ -573,8 +638,11 @@ def read_ave_time(path, columns: Optional[Sequence[str]] = None) -> Table:
     last_comment = None
     rows = []
     bad = []
-    with _open_text(path) as fh:
-        lines = fh.readlines()
+    if table_segments(path):  # a resumed run not merged yet
+        lines = _merged_lines(path)
+    else:
+        with _open_text(path) as fh:
+            lines = fh.readlines()
     if not lines or not any(ln.strip() for ln in lines):
         raise TableFormatError(f"{path}: empty file")
     for lineno, ln in enumerate(lines, 1):

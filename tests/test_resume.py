@@ -1,0 +1,113 @@
+"""Long runs that survive (issue 6) at the level of the shear-cell deck: checkpoints, a stop by
+SIGTERM as a scheduler sends it, outputs readable after the stop, and `-var resume yes`
+continuing the run so that the stress table has every row exactly once."""
+import os
+import signal
+import subprocess
+import time
+import warnings
+
+import numpy as np
+
+from mrharness import BINARY, ROOT
+
+from mrpost.io import read_ave_time, read_dump, table_segments
+
+DECK = ROOT / "input_decks" / "in.shear_cell"
+TINY = dict(Lx="25e-6", Ly="25e-6", Lz="20e-6", phi="0.15", seed="1", V="0.05", nout="500",
+            mrdir=str(ROOT / "input_decks"), ndump="5000")
+
+
+def cmd(**kw):
+    c = ["stdbuf", "-oL", str(BINARY), "-in", str(DECK), "-log", "log.liggghts"]
+    for k, v in {**TINY, **kw}.items():
+        c += ["-var", k, str(v)]
+    return c
+
+
+def run(folder, **kw):
+    folder.mkdir(parents=True, exist_ok=True)
+    p = subprocess.run(cmd(**kw), cwd=folder, capture_output=True, text=True, errors="replace",
+                       timeout=300)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-2000:]
+    return p.stdout
+
+
+def table(folder):
+    t = read_ave_time(folder / "stress.txt")
+    return t.data
+
+
+def test_sigterm_stop_outputs_readable_and_resume_completes_table(tmp_path):
+    opts = dict(field="on", t_run="10e-6", checkpoint="5000")
+    ref = tmp_path / "ref"
+    run(ref, **opts)
+    a = table(ref)
+    assert a[-1, 0] == 50000 and np.all(np.diff(a[:, 0]) == 500)
+
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    p = subprocess.Popen(cmd(**opts), cwd=cut, stdout=open(cut / "out1.txt", "w"),
+                         stderr=subprocess.STDOUT)
+    t0 = time.time()
+    while not (cut / "restart.20000").exists() and p.poll() is None and time.time() - t0 < 120:
+        time.sleep(0.02)
+    assert p.poll() is None, "run ended before it could be stopped"
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 0
+    out1 = (cut / "out1.txt").read_text(errors="replace")
+    assert "SIGINT/SIGTERM caught" in out1
+    assert any(f.startswith("restart_forced_liggghts_") for f in os.listdir(cut))
+
+    # what a user has after the stop: the partial table and the dumps read
+    part = table(cut)
+    assert 20000 <= part[-1, 0] < 50000 and np.all(np.diff(part[:, 0]) == 500)
+    frames = read_dump(cut / "dump.mr")
+    assert frames and frames[0].natoms > 0
+    # a dump cut in the middle of a frame (a kill while writing): frame skipped, warned
+    chopped = cut / "dump.chopped"
+    data = (cut / "dump.mr").read_bytes()
+    chopped.write_bytes(data[:len(data) - 200])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        short = read_dump(chopped)
+    assert len(short) == len(frames) - 1 and any("truncat" in str(x.message) for x in w)
+
+    out2 = run(cut, resume="yes", **opts)
+    assert "resumed from restart." in out2
+    step = int(out2.split("resumed from restart.")[1].split(":")[0])
+    assert 20000 <= step < 50000 and step % 500 == 0
+    assert not table_segments(cut / "stress.txt")  # merged at the end
+    b = table(cut)
+    # every row once, the same steps as the uninterrupted run
+    np.testing.assert_array_equal(b[:, 0], a[:, 0])
+    # up to the restart the trajectory is the same run, to the digit
+    upto = a[:, 0] <= step
+    np.testing.assert_array_equal(b[upto], a[upto])
+    assert np.all(np.isfinite(b))
+
+
+def test_resume_continues_deterministic_run(tmp_path):
+    """Field off (drag only, no contact): the resumed rows equal the uninterrupted run's to
+    the size of the one-step perturbation LIGGGHTS' run setup makes (not bit-equal)."""
+    opts = dict(field="off", checkpoint="5000")
+    ref = tmp_path / "ref"
+    run(ref, t_run="10e-6", **opts)
+    half = tmp_path / "half"
+    run(half, t_run="5e-6", **opts)            # "stopped" at step 25000 ...
+    out = run(half, t_run="10e-6", resume="yes", **opts)  # ... and continued to 50000
+    assert "resumed from restart.25000" in out
+    a, b = table(ref), table(half)
+    np.testing.assert_array_equal(b[:, 0], a[:, 0])
+    names = read_ave_time(ref / "stress.txt").names
+    drag = names.index("v_Fd_x")
+    scale = np.abs(a[:, drag]).max()
+    assert scale > 0
+    assert np.abs(b[:, drag] - a[:, drag]).max() <= 1e-6 * scale
+
+
+def test_checkpoint_must_be_multiple_of_nout(tmp_path):
+    tmp_path.mkdir(exist_ok=True)
+    p = subprocess.run(cmd(field="off", t_run="1e-7", checkpoint="750"), cwd=tmp_path,
+                       capture_output=True, text=True, errors="replace", timeout=120)
+    assert "checkpoint 750 must be a multiple of -var nout 500" in p.stdout
