@@ -21,10 +21,14 @@ import math
 import os
 import re
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "input_decks"))
+import mrcell_pack  # noqa: E402  (the decks' packing generator)
 
 ROOT = Path(__file__).resolve().parent.parent
 LIGGGHTS = os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))
@@ -38,14 +42,11 @@ H_PAPER = 0.01 / MU0                      # 7957.747 A/m
 M_PAPER = (1.273e6 - 20.42e6 / H_PAPER)   # three-domain curve, third branch (0.998 M_sat)
 
 
-def make_config(phi=0.28, seed=1, Lx=LX, Ly=LY, Lz=LZ, Rp=RP, Rw=RW, gap=1e-3,
-                overlap=0.0, n=None):
-    """Return (pos (N,3), radius (N,), type (N,)) : wall spheres first, then MR
-    particles placed by random sequential addition (cell list, periodic x, y).
-
-    overlap > 0 allows MR-MR centre distances down to 2 Rp (1 - overlap) (the
-    'overlapping insertion' hard case); the wall clearance is kept."""
-    rng = np.random.default_rng(int(seed))
+def make_config(phi=0.28, seed=1, Lx=LX, Ly=LY, Lz=LZ, Rp=RP, Rw=RW, gap=1e-3, n=None):
+    """Return (pos (N,3), radius (N,), type (N,)): wall spheres first (square lattice of
+    spacing 2 Rw on the planes z = 0 and z = Lz, types 2 and 3), then the MR particles
+    placed by the decks' own generator (input_decks/mrcell_pack.py, random sequential
+    addition, periodic x and y)."""
     a = 2 * Rw
     nwx, nwy = int(round(Lx / a)), int(round(Ly / a))
     wx, wy = np.meshgrid((np.arange(nwx) + 0.5) * a, (np.arange(nwy) + 0.5) * a, indexing="ij")
@@ -54,47 +55,9 @@ def make_config(phi=0.28, seed=1, Lx=LX, Ly=LY, Lz=LZ, Rp=RP, Rw=RW, gap=1e-3,
         wall.append(np.column_stack([wx.ravel(), wy.ravel(), np.full(wx.size, z),
                                      np.full(wx.size, t)]))
     wall = np.vstack(wall)
-
-    vp = 4.0 / 3.0 * math.pi * Rp ** 3
-    if n is None:
-        n = int(round(phi * Lx * Ly * Lz / vp))
-    g = gap * Rp
-    zlo, zhi = Rw + Rp + g, Lz - Rw - Rp - g
-    dmin = 2 * Rp * (1 + gap) if overlap == 0 else 2 * Rp * (1 - overlap)
-    ncx, ncy = max(1, int(Lx / dmin)), max(1, int(Ly / dmin))
-    ncz = max(1, int((zhi - zlo) / dmin) + 1)
-    cx, cy, cz = Lx / ncx, Ly / ncy, (zhi - zlo) / ncz if zhi > zlo else 1.0
-    cells = {}
-    pts = []
-    tries = 0
-    while len(pts) < n:
-        tries += 1
-        if tries > 5000 * n + 100000:
-            raise RuntimeError(f"RSA stalled at {len(pts)} of {n} particles (phi {phi})")
-        p = np.array([rng.random() * Lx, rng.random() * Ly, zlo + rng.random() * (zhi - zlo)])
-        ix, iy = int(p[0] / cx) % ncx, int(p[1] / cy) % ncy
-        iz = min(int((p[2] - zlo) / cz), ncz - 1)
-        ok = True
-        for jx in (ix - 1, ix, ix + 1):
-            for jy in (iy - 1, iy, iy + 1):
-                for jz in (iz - 1, iz, iz + 1):
-                    for q in cells.get((jx % ncx, jy % ncy, jz), ()):
-                        d = p - pts[q]
-                        d[0] -= Lx * round(d[0] / Lx)
-                        d[1] -= Ly * round(d[1] / Ly)
-                        if d @ d < dmin * dmin:
-                            ok = False
-                            break
-                    if not ok:
-                        break
-                if not ok:
-                    break
-            if not ok:
-                break
-        if ok:
-            cells.setdefault((ix, iy, iz), []).append(len(pts))
-            pts.append(p)
-    pts = np.array(pts).reshape(-1, 3)
+    pts, _ = mrcell_pack.pack(Lx, Ly, Lz, phi, seed, Rp=Rp, Rw=Rw, ybound="periodic", gap=gap,
+                              n=n)
+    pts = np.array(pts, float).reshape(-1, 3)
     pos = np.vstack([wall[:, :3], pts])
     typ = np.concatenate([wall[:, 3].astype(int), np.ones(len(pts), int)])
     rad = np.where(typ == 1, Rp, Rw)

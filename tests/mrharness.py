@@ -39,24 +39,31 @@ class Run:
 
     def thermo(self):
         """The last thermo block as a dict of column name -> numpy array."""
-        lines = self.output.splitlines()
-        blocks = []
-        for k, line in enumerate(lines):
-            if line.split()[:1] == ["Step"]:
-                names = line.split()
-                rows = []
-                for row in lines[k + 1:]:
-                    parts = row.split()
-                    if len(parts) != len(names):
-                        break
-                    try:
-                        rows.append([float(p) for p in parts])
-                    except ValueError:
-                        break
-                blocks.append((names, np.array(rows)))
+        blocks = thermo_blocks(self.output)
         assert blocks, "no thermo output:\n" + self.output[-2000:]
-        names, data = blocks[-1]
-        return {n: data[:, i] for i, n in enumerate(names)}
+        return blocks[-1]
+
+
+def thermo_blocks(output):
+    """Every thermo block of a LIGGGHTS log, as dicts column -> array."""
+    lines = output.splitlines()
+    blocks = []
+    for k, line in enumerate(lines):
+        if line.split()[:1] != ["Step"]:
+            continue
+        names = line.split()
+        rows = []
+        for row in lines[k + 1:]:
+            parts = row.split()
+            if len(parts) != len(names):
+                break
+            try:
+                rows.append([float(p) for p in parts])
+            except ValueError:
+                break
+        data = np.array(rows).reshape(len(rows), len(names))
+        blocks.append({n: data[:, i] for i, n in enumerate(names)})
+    return blocks
 
 
 def run_lmp(script, workdir, np_=1, variables=None, timeout=600, check=True):

@@ -82,26 +82,7 @@ def write_data(path, box, pos, radius, types=None, ntypes=None, vel=None):
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def thermo_blocks(output):
-    """Every thermo block of a LIGGGHTS log, as dicts column -> array."""
-    lines = output.splitlines()
-    blocks = []
-    for k, line in enumerate(lines):
-        if line.split()[:1] != ["Step"]:
-            continue
-        names = line.split()
-        rows = []
-        for row in lines[k + 1:]:
-            parts = row.split()
-            if len(parts) != len(names):
-                break
-            try:
-                rows.append([float(p) for p in parts])
-            except ValueError:
-                break
-        data = np.array(rows).reshape(len(rows), len(names))
-        blocks.append({n: data[:, i] for i, n in enumerate(names)})
-    return blocks
+thermo_blocks = _h.thermo_blocks
 
 
 def frame_arrays(frame):
