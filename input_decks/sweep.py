@@ -44,6 +44,10 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent / "postprocess"))
+from mrpost.io import read_ave_time  # noqa: E402
+from mrpost.stats import mser  # noqa: E402
+
 ROOT = HERE.parent
 CSV_COLUMNS = ["run", "field", "V", "Lz", "gamma_dot", "tau", "tau_err", "n_blocks",
                "t_transient", "status"]
@@ -51,43 +55,16 @@ CSV_COLUMNS = ["run", "field", "V", "Lz", "gamma_dot", "tau", "tau_err", "n_bloc
 
 # ----------------------------------------------------------------- analysis
 def read_table(path):
-    """A fix ave/time file: dict column -> numpy array (first column 'TimeStep')."""
-    names, rows = None, []
-    with open(path) as f:
-        for line in f:
-            if line.startswith("#"):
-                parts = line[1:].split()
-                if parts and parts[0] == "TimeStep":
-                    names = parts
-                continue
-            parts = line.split()
-            if names and len(parts) == len(names):
-                try:
-                    rows.append([float(p) for p in parts])
-                except ValueError:
-                    pass
-    if names is None:
-        raise ValueError(f"{path}: no '# TimeStep ...' header")
-    data = np.array(rows, dtype=float).reshape(-1, len(names))
-    return {n: data[:, i] for i, n in enumerate(names)}
+    """A fix ave/time file: dict column -> numpy array (first column 'TimeStep'); the
+    segments of a resumed run are merged in (mrpost.io.read_ave_time)."""
+    return read_ave_time(path).as_dict(short=False)
 
 
 def mser_cut(x, batch=5):
-    """MSER-m truncation index into x: the d (multiple of batch) minimising
-    sum((y - mean y)^2) / (n - d)^2 over the batch means y of x[d:], searched over
-    the first half of the series."""
-    x = np.asarray(x, dtype=float)
-    nb = len(x) // batch
-    if nb < 4:
-        return 0
-    y = x[:nb * batch].reshape(nb, batch).mean(axis=1)
-    best, best_d = None, 0
-    for d in range(0, nb // 2 + 1):
-        z = y[d:]
-        v = np.sum((z - z.mean()) ** 2) / len(z) ** 2
-        if best is None or v < best:
-            best, best_d = v, d
-    return best_d * batch
+    """MSER-m truncation index into x (mrpost.stats.mser: the d, a multiple of batch,
+    minimising the variance of the batch means of x[d:] over (n - d)^2, searched over the
+    first half of the series)."""
+    return mser(np.asarray(x, dtype=float), batch=batch).truncation
 
 
 def block_average(x, max_blocks=10, min_len=2):
