@@ -1,5 +1,6 @@
 #include "fix_mr_magnetize.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -29,8 +30,8 @@ const int RESTART_VERSION = 1;
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
-      max_iter_(50), relax_(0.5), have_moments_(false), moments_step_(-1), fix_moment_(0), list_(0), pair_(0),
-      target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
+      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), depth_(5), have_moments_(false), moments_step_(-1), fix_moment_(0), list_(0), pair_(0),
+      have_prev_(false), target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 4 || strcmp(arg[3], "field") != 0)
     MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]', got '%s' "
@@ -85,6 +86,17 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     } else if (strcmp(kw, "max_iter") == 0) {
       max_iter_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
       if (max_iter_ < 1) MR_FAIL(lmp, "%s: max_iter must be >= 1, got %d", STYLE, max_iter_);
+      iarg += 2;
+    } else if (strcmp(kw, "solver") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "anderson") == 0) solver_ = SOLVER_ANDERSON;
+      else if (strcmp(m, "jacobi") == 0) solver_ = SOLVER_JACOBI;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'solver' (anderson, jacobi)", STYLE, m);
+      iarg += 2;
+    } else if (strcmp(kw, "history") == 0) {
+      depth_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (depth_ < 1 || depth_ > 50)
+        MR_FAIL(lmp, "%s: history must be in 1..50, got %d", STYLE, depth_);
       iarg += 2;
     } else if (strcmp(kw, "relax") == 0) {
       relax_ = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
@@ -350,6 +362,101 @@ void FixMRMagnetize::apply_relaxed_sweep()
   moments_step_ = update->ntimestep;
 }
 
+// Anderson mixing (type II) of the sweeps of one solve: with the residual
+// f = target - m, the next moments are m + w f - sum_a gamma_a (dm_a + w df_a),
+// gamma minimizing |f - sum_a gamma_a df_a| over the last `history` sweeps.
+void FixMRMagnetize::apply_anderson_sweep()
+{
+  double **mom = fix_moment_->array_atom;
+  const int *mask = atom->mask;
+  const int n3 = 3 * atom->nlocal;
+  std::vector<double> x(n3, 0.0), f(n3, 0.0);
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    for (int k = 0; k < 3; ++k) {
+      x[3 * i + k] = mom[i][k];
+      f[3 * i + k] = newmom_[3 * i + k] - mom[i][k];
+    }
+  }
+  if (have_prev_) {
+    if ((int)hist_dx_.size() == depth_) {
+      hist_dx_.erase(hist_dx_.begin());
+      hist_df_.erase(hist_df_.begin());
+    }
+    hist_dx_.push_back(std::vector<double>(n3));
+    hist_df_.push_back(std::vector<double>(n3));
+    for (int q = 0; q < n3; ++q) {
+      hist_dx_.back()[q] = x[q] - prev_x_[q];
+      hist_df_.back()[q] = f[q] - prev_f_[q];
+    }
+  }
+  prev_x_ = x;
+  prev_f_ = f;
+  have_prev_ = true;
+
+  const int m = hist_df_.size();
+  std::vector<double> gamma(m, 0.0);
+  if (m > 0) {
+    // normal equations (df_a . df_b) gamma = df_a . f, summed over all ranks
+    std::vector<double> loc(m * m + m, 0.0), glob(m * m + m);
+    for (int a = 0; a < m; ++a) {
+      for (int b = 0; b <= a; ++b) {
+        double sum = 0.0;
+        for (int q = 0; q < n3; ++q) sum += hist_df_[a][q] * hist_df_[b][q];
+        loc[a * m + b] = loc[b * m + a] = sum;
+      }
+      double sum = 0.0;
+      for (int q = 0; q < n3; ++q) sum += hist_df_[a][q] * f[q];
+      loc[m * m + a] = sum;
+    }
+    MPI_Allreduce(&loc[0], &glob[0], m * m + m, MPI_DOUBLE, MPI_SUM, world);
+    double dmax = 0.0;
+    for (int a = 0; a < m; ++a) dmax = glob[a * m + a] > dmax ? glob[a * m + a] : dmax;
+    for (int a = 0; a < m; ++a) glob[a * m + a] += 1e-12 * dmax;  // Tikhonov guard
+    // Gaussian elimination with partial pivoting on [G | r]
+    std::vector<double> G(glob.begin(), glob.begin() + m * m), r(glob.begin() + m * m, glob.end());
+    bool singular = dmax == 0.0;
+    for (int c = 0; c < m && !singular; ++c) {
+      int piv = c;
+      for (int a = c + 1; a < m; ++a)
+        if (std::fabs(G[a * m + c]) > std::fabs(G[piv * m + c])) piv = a;
+      if (G[piv * m + c] == 0.0) {
+        singular = true;
+        break;
+      }
+      if (piv != c) {
+        for (int b = 0; b < m; ++b) std::swap(G[c * m + b], G[piv * m + b]);
+        std::swap(r[c], r[piv]);
+      }
+      for (int a = c + 1; a < m; ++a) {
+        const double l = G[a * m + c] / G[c * m + c];
+        for (int b = c; b < m; ++b) G[a * m + b] -= l * G[c * m + b];
+        r[a] -= l * r[c];
+      }
+    }
+    if (!singular)
+      for (int c = m - 1; c >= 0; --c) {
+        double sum = r[c];
+        for (int b = c + 1; b < m; ++b) sum -= G[c * m + b] * gamma[b];
+        gamma[c] = sum / G[c * m + c];
+      }
+    else
+      gamma.assign(m, 0.0);
+  }
+
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int q = 3 * i + k;
+      double v = x[q] + relax_ * f[q];
+      for (int a = 0; a < m; ++a) v -= gamma[a] * (hist_dx_[a][q] + relax_ * hist_df_[a][q]);
+      mom[i][k] = v;
+    }
+  }
+  fix_moment_->do_forward_comm();
+  moments_step_ = update->ntimestep;
+}
+
 void FixMRMagnetize::solve_local()
 {
   // Warm start from last step's moments; from the external-field moments at
@@ -362,7 +469,10 @@ void FixMRMagnetize::solve_local()
   bool diverged = false;
   // Converged moments are kept as they are (the last sweep is not applied),
   // so a continued or restarted run that starts from them does not move them.
-  double scale_first = 0.0;
+  double scale_first = 0.0, res_best = HUGE_VAL;
+  hist_dx_.clear();
+  hist_df_.clear();
+  have_prev_ = false;
   while (it < max_iter_) {
     res = local_sweep();
     if (it == 0) scale_first = target_scale_;
@@ -372,7 +482,17 @@ void FixMRMagnetize::solve_local()
       break;
     }
     if (res < tolerance_) break;
-    apply_relaxed_sweep();
+    if (solver_ == SOLVER_ANDERSON) {
+      if (res > 10.0 * res_best) {  // mixing went astray: restart it from here
+        hist_dx_.clear();
+        hist_df_.clear();
+        have_prev_ = false;
+      }
+      apply_anderson_sweep();
+    } else {
+      apply_relaxed_sweep();
+    }
+    res_best = res < res_best ? res : res_best;
   }
   // Out of sweeps with the moments still growing (an unbounded linear curve past
   // the point-dipole limit): the fixed point repels. A slowly converging solve is

@@ -44,6 +44,7 @@ class FixMRMagnetize : public Fix {
 
  private:
   enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
+  enum Solver { SOLVER_JACOBI = 0, SOLVER_ANDERSON = 1 };
 
   MR::MagnetizationCurve curve_;
   int mode_;
@@ -51,6 +52,8 @@ class FixMRMagnetize : public Fix {
   double tolerance_;
   int max_iter_;
   double relax_;
+  int solver_;
+  int depth_;                    // Anderson: number of previous sweeps mixed
 
   MR::ScalarArg Harg_[3];
   double H_[3];     // field this step
@@ -63,6 +66,11 @@ class FixMRMagnetize : public Fix {
   class PairMRDipole *pair_;
 
   std::vector<double> newmom_;  // targets of the last sweep
+  // Anderson history (owned atoms, 3 per atom): differences of moments and of
+  // residuals between successive sweeps, newest last; the previous sweep's values
+  std::vector<std::vector<double> > hist_dx_, hist_df_;
+  std::vector<double> prev_x_, prev_f_;
+  bool have_prev_;
   double target_scale_;         // largest target of the last sweep
   double restart_pair_[2];       // pair settings read from a restart file
   int last_iterations_;
@@ -76,6 +84,7 @@ class FixMRMagnetize : public Fix {
   void solve_local();
   double local_sweep();
   void apply_relaxed_sweep();
+  void apply_anderson_sweep();
   void check_group_overlap();
 };
 

@@ -81,16 +81,18 @@ def _check_torque(m, t, Hloc, res):
     return rel.max()
 
 
-@pytest.mark.parametrize("case,chi,demag,H,relax", [
-    ("chain", 1.0, False, (2000.0, 0.0, 7958.0), 0.7),
-    ("chain", 4.0, True, (5000.0, -1000.0, 5000.0), 0.5),
-    ("box28", 1.0, False, (2000.0, 0.0, 7958.0), 0.7),
-    ("box28", 5.0, True, (0.0, 3000.0, 7958.0), 1.0),
+@pytest.mark.parametrize("case,chi,demag,H,relax,solver", [
+    ("chain", 1.0, False, (2000.0, 0.0, 7958.0), 0.7, "jacobi"),
+    ("chain", 4.0, True, (5000.0, -1000.0, 5000.0), 0.5, "jacobi"),
+    ("box28", 1.0, False, (2000.0, 0.0, 7958.0), 0.7, "jacobi"),
+    ("box28", 5.0, True, (0.0, 3000.0, 7958.0), 1.0, "jacobi"),
+    ("chain", 4.0, True, (5000.0, -1000.0, 5000.0), 0.5, "anderson"),
+    ("box28", 5.0, False, (0.0, 3000.0, 7958.0), 0.5, "anderson"),
 ])
-def test_linear_matches_dense_solve(binary, tmp_path, case, chi, demag, H, relax):
+def test_linear_matches_dense_solve(binary, tmp_path, case, chi, demag, H, relax, solver):
     tol, max_iter = 1e-10, 300
     opts = (f"model linear {chi!r} {'demag sphere' if demag else ''} tolerance {tol!r} "
-            f"max_iter {max_iter} relax {relax!r}")
+            f"max_iter {max_iter} relax {relax!r} solver {solver}")
     run, th, x, m, t, rad, box, periodic = _run(tmp_path, case, H, opts)
     res = _check_converged(run, th, tol, max_iter)
 
@@ -157,3 +159,15 @@ def test_three_domain_self_consistent(binary, tmp_path, case, demag, H, opts):
     res_here = np.max(np.linalg.norm(G - m, axis=1)) / np.max(np.linalg.norm(G, axis=1))
     assert res_here <= res * (1 + 1e-3) + 1e-12, (res_here, res)
     _check_torque(m, t, Hloc, res)
+
+
+def test_anderson_needs_fewer_sweeps_than_jacobi(binary, tmp_path):
+    """Same linear problem, same tolerance: Anderson mixing converges in far fewer sweeps
+    (the moments themselves are checked against the dense solve above)."""
+    sweeps = {}
+    for solver in ("jacobi", "anderson"):
+        opts = f"model linear 5.0 tolerance 1e-10 max_iter 1000 relax 0.5 solver {solver}"
+        (tmp_path / solver).mkdir()
+        run, th, *_ = _run(tmp_path / solver, "box28", (0.0, 3000.0, 7958.0), opts)
+        sweeps[solver] = _check_converged(run, th, 1e-10, 1000) and th["mag[1]"][0]
+    assert sweeps["anderson"] < 0.5 * sweeps["jacobi"], sweeps

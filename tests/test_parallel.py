@@ -53,6 +53,7 @@ def _static(tmp_path, np_, mag, newton):
     ("", "off"),
     ("", "on"),
     ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 relax 0.8", "off"),
+    ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 solver anderson", "off"),
     ("demag sphere mode local tolerance 1e-10", "on"),
 ])
 def test_run0_np1_np2(binary, mpi, tmp_path, mag, newton):
