@@ -57,3 +57,14 @@ def test_scripts_parse():
     for p in [DECKS / "sweep.py", DECKS / "mrcell_pack.py", ROOT / "examples" / "demo.py",
               ROOT / "examples" / "scenes.py"] + sorted(DECKS.glob("study_*.py")):
         subprocess.run(["/usr/bin/python3", "-m", "py_compile", str(p)], check=True)
+
+
+def test_too_large_time_step_is_reported(binary, tmp_path):
+    """The decks carry LIGGGHTS' own check: dt at ~47 % of the Rayleigh time of a 2 um iron
+    sphere (2.1e-9 s) is reported as such; the default dt (2e-10 s, ~9.5 %) is not."""
+    v = dict(TINY, V="0.05", field="on", t_run="2e-6", phi="0.15", Ly="25e-6")
+    big = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "big",
+                  variables=dict(v, dt="1e-9"))
+    assert "% of rayleigh time" in " ".join(big.warnings())
+    ok = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "ok", variables=v)
+    assert not [w for w in ok.warnings() if "rayleigh" in w or "hertz" in w]
