@@ -132,3 +132,16 @@ def test_restart_with_other_settings_warns(tmp_path):
                     + physics("external", "model linear 3.0") + "run 10\n"), tmp_path)
     msgs = " ".join(run2.warnings())
     assert "written with model three_domain" in msgs and "sets model linear" in msgs
+
+
+def test_restart_with_other_drag_settings_warns(tmp_path):
+    restarted(tmp_path, "external", "", 1, 1)   # writes state.restart
+    script = ("atom_style granular\natom_modify map array\ncommunicate single vel yes\n"
+              "newton off\nhard_particles yes\nread_restart state.restart\nneighbor 1e-6 bin\n"
+              + physics().replace("vhi 0 0 0", "vhi 0 0 0 vorticity paper scheme explicit")
+              + "run 10\n")
+    (tmp_path / "again").mkdir()
+    (tmp_path / "again" / "state.restart").write_bytes((tmp_path / "state.restart").read_bytes())
+    msgs = " ".join(run_lmp(script, tmp_path / "again").warnings())
+    assert "written with vorticity half, scheme exponential" in msgs
+    assert "sets vorticity paper, scheme explicit" in msgs

@@ -1,6 +1,7 @@
 """input_decks/sweep.py: steady-state detection, resume after a kill, Slurm script."""
 import csv
 import json
+import re
 import os
 import signal
 import subprocess
@@ -117,3 +118,28 @@ def test_slurm_script(binary, tmp_path):
                        capture_output=True, text=True)
     rows = {row["run"]: row for row in read_csv(out / "sweep.csv")}
     assert rows[run3.name]["status"] == "done" and len(rows) == 16
+
+
+def test_interrupted_sweep_continues_runs_from_checkpoints(binary, tmp_path):
+    """SIGINT to the sweep: it stops its run with SIGTERM (LIGGGHTS writes a restart); the
+    next call continues that run from its newest restart, says so, and the run's table
+    ends up with every row exactly once."""
+    out = tmp_path / "sw"
+    args = sweep_cmd(out, "--fields", "off", "--gdot", "1e3", "--var=t_run=16e-6",
+                     "--var=checkpoint=10000", "--jobs", "1", "--report", "0.5")
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    rdir = out / f"off_V{1e3 * 20e-6:.6g}"
+    t0 = time.time()
+    while not (rdir / "restart.20000").exists() and time.time() - t0 < 120:
+        time.sleep(0.02)
+    assert (rdir / "restart.20000").exists(), "run did not get going"
+    p.send_signal(signal.SIGINT)
+    first = p.communicate(timeout=120)[0]
+    assert "interrupted" in first and not (rdir / "done").exists()
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    m = re.search(r"resume (\S+) from its checkpoint at step (\d+)", r.stdout)
+    assert m and m.group(1) == rdir.name and int(m.group(2)) >= 20000, r.stdout
+    t = sweep.read_table(rdir / "stress.txt")
+    assert len(t["TimeStep"]) == 400 and np.all(np.diff(t["TimeStep"]) == 200)
+    assert read_csv(out / "sweep.csv")[0]["status"] == "done"
