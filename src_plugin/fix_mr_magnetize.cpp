@@ -162,6 +162,10 @@ void FixMRMagnetize::init()
     neighbor->requests[irequest]->fix = 1;
     neighbor->requests[irequest]->half = 0;
     neighbor->requests[irequest]->full = 1;
+    // occasional (built here after each reneighboring): a perpetual full list
+    // would make LIGGGHTS derive the pair's half list from it with the global
+    // newton setting, undoing mr/dipole's own newton-on list
+    neighbor->requests[irequest]->occasional = 1;
   }
   have_moments_ = false;
 
@@ -463,6 +467,7 @@ void FixMRMagnetize::solve_local()
   // the start of a run or when there are none yet.
   if (!have_moments_) set_external_moments();
   fix_moment_->do_forward_comm();
+  if (neighbor->ago == 0) neighbor->build_one(list_->index);
 
   double res = 0.0;
   int it = 0;

@@ -29,10 +29,11 @@ const char *const STYLE = "Pair mr/dipole";
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
     : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), last_eval_(-1), saved_eng_(0.0),
-      fix_moment_(0), stride_(0)
+      fix_moment_(0), stride_(0), own_newton_(false), comm_eatom_(false), comm_vatom_(false)
 {
   single_enable = 0;
   restartinfo = 1;
+  comm_reverse = comm_reverse_off = 13;  // force, torque, and per-atom energy/virial
   one_coeff = 1;
 }
 
@@ -109,7 +110,11 @@ void PairMRDipole::init_style()
   fix_moment_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(
       FixMRMagnetize::MOMENT_PROPERTY, "property/atom", "vector", 3, 0, force->pair_style));
 
-  neighbor->request(this);
+  // Each pair once: with newton off (required by the granular pair) the list is
+  // still a newton-on one and the ghost halves come home by reverse_comm_pair.
+  const int irequest = neighbor->request(this);
+  own_newton_ = !force->newton_pair;
+  if (own_newton_) neighbor->requests[irequest]->newton = 1;
   set_type_radii();
 }
 
@@ -186,7 +191,7 @@ bool PairMRDipole::aligned_direction(double *h) const
 bool PairMRDipole::evaluation_due() const
 {
   if (every_ <= 1 || update->setupflag || neighbor->ago == 0) return true;
-  if (eflag_atom || vflag_atom) return true;
+  if (comm_eatom_ || comm_vatom_) return true;
   if (update->ntimestep - last_eval_ >= every_) return true;
   for (size_t k = 0; k < fix_magnetize_.size(); ++k)
     if (fix_magnetize_[k]->moments_step() > last_eval_) return true;
@@ -199,29 +204,21 @@ void PairMRDipole::compute(int eflag, int vflag)
   else evflag = vflag_fdotr = 0;
 
   if (neighbor->ago == 0) check_radii();
-  const int nall = atom->nlocal + atom->nghost;
-  double **f = atom->f;
-  double **torque = atom->torque;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  // atoms whose share is added here: all (LIGGGHTS reverse-communicates ghost
+  // forces itself with newton on) or the owned ones (after our own reverse comm)
+  const int nadd = force->newton_pair ? nall : nlocal;
 
-  if (!evaluation_due()) {
-    // Replay the forces, torques, energy and virial of the last evaluation.
-    const double *sv = &saved_[0];
-    for (int i = 0; i < nall; ++i, sv += 6) {
-      f[i][0] += sv[0], f[i][1] += sv[1], f[i][2] += sv[2];
-      torque[i][0] += sv[3], torque[i][1] += sv[4], torque[i][2] += sv[5];
-    }
-    if (eflag_global) eng_vdwl += saved_eng_;
-    if (vflag_global)
-      for (int k = 0; k < 6; ++k) virial[k] += saved_virial_[k];
-  } else {
-    const bool keep = every_ > 1;
-    if (keep) {  // f and torque before, to keep this pair's share
-      saved_.resize(6 * (size_t)nall);
-      double *sv = &saved_[0];
-      for (int i = 0; i < nall; ++i, sv += 6) {
-        sv[0] = -f[i][0], sv[1] = -f[i][1], sv[2] = -f[i][2];
-        sv[3] = -torque[i][0], sv[4] = -torque[i][1], sv[5] = -torque[i][2];
-      }
+  // per-atom energy/virial this step (eflag_atom/vflag_atom are only set by ev_setup)
+  comm_eatom_ = evflag && eflag_atom;
+  comm_vatom_ = evflag && vflag_atom;
+  if (evaluation_due()) {
+    acc_.assign(6 * (size_t)nall, 0.0);
+    if (own_newton_) {  // ghost entries of eatom/vatom are not cleared with newton off
+      for (int i = nlocal; i < nall && comm_eatom_; ++i) eatom[i] = 0.0;
+      for (int i = nlocal; i < nall && comm_vatom_; ++i)
+        for (int k = 0; k < 6; ++k) vatom[i][k] = 0.0;
     }
     const double eng0 = eng_vdwl;
     double vir0[6];
@@ -230,21 +227,55 @@ void PairMRDipole::compute(int eflag, int vflag)
     double h[3];
     if (aligned_direction(h)) evaluate_aligned(h);
     else evaluate_general();
+    if (own_newton_) comm->reverse_comm_pair(this);
 
     last_eval_ = update->ntimestep;
-    if (keep) {
-      double *sv = &saved_[0];
-      for (int i = 0; i < nall; ++i, sv += 6) {
-        sv[0] += f[i][0], sv[1] += f[i][1], sv[2] += f[i][2];
-        sv[3] += torque[i][0], sv[4] += torque[i][1], sv[5] += torque[i][2];
-      }
+    if (every_ > 1) {
+      saved_.assign(acc_.begin(), acc_.begin() + 6 * (size_t)nadd);
       saved_eng_ = eng_vdwl - eng0;
       for (int k = 0; k < 6; ++k) saved_virial_[k] = virial[k] - vir0[k];
     }
+  } else {
+    // replay the forces, torques, energy and virial of the last evaluation
+    if (eflag_global) eng_vdwl += saved_eng_;
+    if (vflag_global)
+      for (int k = 0; k < 6; ++k) virial[k] += saved_virial_[k];
+  }
+
+  const double *a = every_ > 1 ? &saved_[0] : &acc_[0];
+  double **f = atom->f;
+  double **torque = atom->torque;
+  for (int i = 0; i < nadd; ++i, a += 6) {
+    f[i][0] += a[0], f[i][1] += a[1], f[i][2] += a[2];
+    if (torque_) torque[i][0] += a[3], torque[i][1] += a[4], torque[i][2] += a[5];
   }
 
   if (torque_) add_external_torque();
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+int PairMRDipole::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; ++i) {
+    for (int k = 0; k < 6; ++k) buf[m++] = acc_[6 * i + k];
+    if (comm_eatom_) buf[m++] = eatom[i];
+    if (comm_vatom_)
+      for (int k = 0; k < 6; ++k) buf[m++] = vatom[i][k];
+  }
+  return 6 + (comm_eatom_ ? 1 : 0) + (comm_vatom_ ? 6 : 0);
+}
+
+void PairMRDipole::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const int j = list[i];
+    for (int k = 0; k < 6; ++k) acc_[6 * j + k] += buf[m++];
+    if (comm_eatom_) eatom[j] += buf[m++];
+    if (comm_vatom_)
+      for (int k = 0; k < 6; ++k) vatom[j][k] += buf[m++];
+  }
 }
 
 // Positions + radius and moments + nonzero flag of owned and ghost atoms, packed
@@ -307,16 +338,14 @@ int PairMRDipole::gather(int i, const double *h)
 void PairMRDipole::evaluate_general()
 {
   pack_atoms();
-  double **f = atom->f;
-  double **torque = atom->torque;
   const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-  const bool do_torque = torque_;
+  const int newton = 1;  // the list holds each pair once (see init_style)
   double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
   double *mx = col(5), *my = col(6), *mz = col(7);
   double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Tix = col(11), *Tiy = col(12);
   double *Tiz = col(13), *Tjx = col(14), *Tjy = col(15), *Tjz = col(16), *U = col(17);
   const int *bj = &bj_[0];
+  double *acc = &acc_[0];
 
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
@@ -326,41 +355,34 @@ void PairMRDipole::evaluate_general()
     if (n == 0) continue;
     MR::dipole_pair_batch(n, dx, dy, dz, rsq, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz,
                           Tjx, Tjy, Tjz, U);
-    double fi[3] = {0.0, 0.0, 0.0}, ti[3] = {0.0, 0.0, 0.0};
+    double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < n; ++k) {
-      const int j = bj[k];
-      fi[0] += Fx[k], fi[1] += Fy[k], fi[2] += Fz[k];
-      ti[0] += Tix[k], ti[1] += Tiy[k], ti[2] += Tiz[k];
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= Fx[k], f[j][1] -= Fy[k], f[j][2] -= Fz[k];
-        if (do_torque) torque[j][0] += Tjx[k], torque[j][1] += Tjy[k], torque[j][2] += Tjz[k];
-      }
+      double *aj = acc + 6 * bj[k];
+      ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
+      ai[3] += Tix[k], ai[4] += Tiy[k], ai[5] += Tiz[k];
+      aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
+      aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
       if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton_pair, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
                      dz[k]);
     }
-    f[i][0] += fi[0], f[i][1] += fi[1], f[i][2] += fi[2];
-    if (do_torque) torque[i][0] += ti[0], torque[i][1] += ti[1], torque[i][2] += ti[2];
+    for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
   }
 }
 
 void PairMRDipole::evaluate_aligned(const double *h)
 {
   pack_atoms();
-  double **f = atom->f;
-  double **torque = atom->torque;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  const int newton_pair = force->newton_pair;
-  const bool do_torque = torque_;
+  const int newton = 1;  // the list holds each pair once (see init_style)
   double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
   double *mu = col(5);
   double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Ax = col(11), *Ay = col(12);
   double *Az = col(13), *U = col(17);
   const int *bj = &bj_[0];
-  // torque = h x (sum of A): the sums per atom first
-  tsum_.assign(3 * (size_t)nall, 0.0);
-  double *ts = &tsum_[0];
+  double *acc = &acc_[0];
+  // the torque is h x (sum of A): the sums go into the torque slots first
 
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
@@ -371,28 +393,23 @@ void PairMRDipole::evaluate_aligned(const double *h)
     const double mui = mi[0] * h[0] + mi[1] * h[1] + mi[2] * h[2];
     MR::dipole_pair_aligned_batch(n, dx, dy, dz, rsq, sig, mu, mui, h, Fx, Fy, Fz, Ax, Ay, Az,
                                   U);
-    double fi[3] = {0.0, 0.0, 0.0}, ai[3] = {0.0, 0.0, 0.0};
+    double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < n; ++k) {
-      const int j = bj[k];
-      fi[0] += Fx[k], fi[1] += Fy[k], fi[2] += Fz[k];
-      ai[0] += Ax[k], ai[1] += Ay[k], ai[2] += Az[k];
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= Fx[k], f[j][1] -= Fy[k], f[j][2] -= Fz[k];
-        ts[3 * j] += Ax[k], ts[3 * j + 1] += Ay[k], ts[3 * j + 2] += Az[k];
-      }
+      double *aj = acc + 6 * bj[k];
+      ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
+      ai[3] += Ax[k], ai[4] += Ay[k], ai[5] += Az[k];
+      aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
+      aj[3] += Ax[k], aj[4] += Ay[k], aj[5] += Az[k];
       if (evflag)
-        ev_tally_xyz(i, j, nlocal, newton_pair, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
                      dz[k]);
     }
-    f[i][0] += fi[0], f[i][1] += fi[1], f[i][2] += fi[2];
-    ts[3 * i] += ai[0], ts[3 * i + 1] += ai[1], ts[3 * i + 2] += ai[2];
+    for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
   }
-  if (!do_torque) return;
-  const int nt = newton_pair ? nall : nlocal;
-  for (int i = 0; i < nt; ++i) {
-    double t[3];
-    MR::cross3(h, ts + 3 * i, t);
-    torque[i][0] += t[0], torque[i][1] += t[1], torque[i][2] += t[2];
+  for (int i = 0; i < nall; ++i) {
+    double *ai = acc + 6 * i, t[3];
+    MR::cross3(h, ai + 3, t);
+    ai[3] = t[0], ai[4] = t[1], ai[5] = t[2];
   }
 }
 

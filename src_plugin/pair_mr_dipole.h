@@ -30,6 +30,8 @@ class PairMRDipole : public Pair {
   void read_restart(FILE *, const int major, const int minor);
   void write_restart_settings(FILE *);
   void read_restart_settings(FILE *, const int major, const int minor);
+  int pack_reverse_comm(int, int, double *);
+  void unpack_reverse_comm(int, int *, double *);
 
   double cutoff_factor() const { return cutoff_factor_; }
   bool torque_on() const { return torque_; }
@@ -41,7 +43,8 @@ class PairMRDipole : public Pair {
   bool torque_;
   int every_;                    // full evaluation every this many steps
   bigint last_eval_;             // step of the last full evaluation
-  std::vector<double> saved_;    // its per-atom force and torque (every_ > 1)
+  std::vector<double> acc_;      // this evaluation's force and torque per atom
+  std::vector<double> saved_;    // the last evaluation's, replayed (every_ > 1)
   double saved_eng_, saved_virial_[6];
   std::vector<double> maxrad_;   // largest radius per type, sets the neighbor cutoff
   class FixPropertyAtom *fix_moment_;
@@ -49,9 +52,11 @@ class PairMRDipole : public Pair {
 
   // inner-loop work space: packed atoms, one batch of partners (columns)
   enum { NBATCH = 18 };
-  std::vector<double> xs_, ms_, batch_, tsum_;
+  std::vector<double> xs_, ms_, batch_;
   std::vector<int> bj_;
   int stride_;
+  bool own_newton_;  // newton off: our list is newton on, ghosts reverse-communicated
+  bool comm_eatom_, comm_vatom_;  // per-atom energy/virial tallied (and communicated) now
   double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
   void allocate();
