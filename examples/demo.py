@@ -20,24 +20,20 @@ sys.path.insert(0, str(HERE))
 import scenes  # noqa: E402
 from scenes import sweep  # noqa: E402
 
+sys.path.insert(0, str(HERE.parent / "postprocess"))
+from mrpost.io import read_dump  # noqa: E402
+
 RP = 2e-6
 
 
 def chain_summary(wd):
-    """Touching clusters of the MR particles in the last frame of dump.chain."""
-    lines = (wd / "dump.chain").read_text().splitlines()
-    starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: TIMESTEP")]
-    k = starts[-1]
-    n = int(lines[k + 3])
-    cols = lines[k + 8].split()[2:]
-    data = np.array([[float(v) for v in l.split()] for l in lines[k + 9:k + 9 + n]])
-    d = {c: data[:, i] for i, c in enumerate(cols)}
-    p = d["type"] == 1
-    P = np.column_stack([d["x"][p], d["y"][p], d["z"][p]])
-    zs = np.sort(P[:, 2])
+    """Number, neighbour distances and heights of the MR particles in the last frame of
+    dump.chain."""
+    frame = read_dump(wd / "dump.chain")[-1]
+    P = frame.positions[frame["type"] == 1]
     order = np.argsort(P[:, 2])
     gaps = np.linalg.norm(np.diff(P[order], axis=0), axis=1)
-    return len(P), gaps, zs
+    return len(P), gaps, P[order, 2]
 
 
 def main(argv=None):
@@ -80,6 +76,8 @@ def main(argv=None):
     print(f"   carrier stress eta_f gamma_dot = {carrier:.3g} Pa "
           f"(not in the wall contact stress; add it for the total)")
     on, off = res["suspension_on"], res["suspension_off"]
+    print(f"   field on / (field off + carrier): "
+          f"{on['tau'] / (off['tau'] + carrier):.3g} (the MR effect at this shear rate)")
     if off["tau"] == 0 and off["tau_err"] == 0:
         print("   field off: no particle touched a wall (they follow their streamlines),\n"
               "   so the off-state stress of this model is the carrier's alone.")
