@@ -225,8 +225,7 @@ void PairMRDipole::compute(int eflag, int vflag)
     for (int k = 0; k < 6; ++k) vir0[k] = virial[k];
 
     double h[3];
-    if (aligned_direction(h)) evaluate_aligned(h);
-    else evaluate_general();
+    evaluate(aligned_direction(h) ? h : 0);
     if (own_newton_) comm->reverse_comm_pair(this);
 
     last_eval_ = update->ntimestep;
@@ -335,15 +334,20 @@ int PairMRDipole::gather(int i, const double *h)
   return n;
 }
 
-void PairMRDipole::evaluate_general()
+// All pairs of the list, each once, into acc_. h: the common direction of the
+// moments (the reduced kernel, torques as h x sum of A), or NULL (general kernel).
+void PairMRDipole::evaluate(const double *h)
 {
   pack_atoms();
   const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
   const int newton = 1;  // the list holds each pair once (see init_style)
   double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
   double *mx = col(5), *my = col(6), *mz = col(7);
   double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Tix = col(11), *Tiy = col(12);
-  double *Tiz = col(13), *Tjx = col(14), *Tjy = col(15), *Tjz = col(16), *U = col(17);
+  double *Tiz = col(13), *U = col(17);
+  // aligned: T_i = T_j (= h x A), one set of columns serves both
+  double *Tjx = h ? Tix : col(14), *Tjy = h ? Tiy : col(15), *Tjz = h ? Tiz : col(16);
   const int *bj = &bj_[0];
   double *acc = &acc_[0];
 
@@ -351,10 +355,15 @@ void PairMRDipole::evaluate_general()
     const int i = list->ilist[ii];
     const double *mi = &ms_[4 * i];
     if (mi[3] == 0.0) continue;
-    const int n = gather(i, 0);
+    const int n = gather(i, h);
     if (n == 0) continue;
-    MR::dipole_pair_batch(n, dx, dy, dz, rsq, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz,
-                          Tjx, Tjy, Tjz, U);
+    if (h)
+      MR::dipole_pair_aligned_batch(n, dx, dy, dz, rsq, sig, mx,
+                                    mi[0] * h[0] + mi[1] * h[1] + mi[2] * h[2], h, Fx, Fy, Fz,
+                                    Tix, Tiy, Tiz, U);
+    else
+      MR::dipole_pair_batch(n, dx, dy, dz, rsq, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz,
+                            Tjx, Tjy, Tjz, U);
     double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < n; ++k) {
       double *aj = acc + 6 * bj[k];
@@ -368,44 +377,7 @@ void PairMRDipole::evaluate_general()
     }
     for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
   }
-}
-
-void PairMRDipole::evaluate_aligned(const double *h)
-{
-  pack_atoms();
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const int newton = 1;  // the list holds each pair once (see init_style)
-  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
-  double *mu = col(5);
-  double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Ax = col(11), *Ay = col(12);
-  double *Az = col(13), *U = col(17);
-  const int *bj = &bj_[0];
-  double *acc = &acc_[0];
-  // the torque is h x (sum of A): the sums go into the torque slots first
-
-  for (int ii = 0; ii < list->inum; ++ii) {
-    const int i = list->ilist[ii];
-    const double *mi = &ms_[4 * i];
-    if (mi[3] == 0.0) continue;
-    const int n = gather(i, h);
-    if (n == 0) continue;
-    const double mui = mi[0] * h[0] + mi[1] * h[1] + mi[2] * h[2];
-    MR::dipole_pair_aligned_batch(n, dx, dy, dz, rsq, sig, mu, mui, h, Fx, Fy, Fz, Ax, Ay, Az,
-                                  U);
-    double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    for (int k = 0; k < n; ++k) {
-      double *aj = acc + 6 * bj[k];
-      ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
-      ai[3] += Ax[k], ai[4] += Ay[k], ai[5] += Az[k];
-      aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
-      aj[3] += Ax[k], aj[4] += Ay[k], aj[5] += Az[k];
-      if (evflag)
-        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
-                     dz[k]);
-    }
-    for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
-  }
+  if (!h) return;
   for (int i = 0; i < nall; ++i) {
     double *ai = acc + 6 * i, t[3];
     MR::cross3(h, ai + 3, t);

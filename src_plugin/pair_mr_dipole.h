@@ -67,8 +67,7 @@ class PairMRDipole : public Pair {
   bool evaluation_due() const;
   void pack_atoms();
   int gather(int i, const double *h);
-  void evaluate_general();
-  void evaluate_aligned(const double *h);
+  void evaluate(const double *h);
 };
 
 }  // namespace LAMMPS_NS
