@@ -28,6 +28,7 @@ def test_missing_required_var(binary, tmp_path, deck, given, missing):
     ("in.shear_cell", "field", "maybe"),
     ("in.shear_cell", "ybound", "open"),
     ("in.shear_cell", "magwalls", "perhaps"),
+    ("in.shear_cell", "resume", "maybe"),
     ("in.chain", "contact", "spring"),
 ])
 def test_unknown_choice_is_named(binary, tmp_path, deck, var, value):
