@@ -6,11 +6,27 @@ effective viscosity tau/gamma_dot (weighted mean) with the carrier's eta_f besid
 Prints Markdown.
 
   study_bingham.py SWEEP.csv [--eta 1e-3]
+
+Run mode (the flow curve with a rate-dependent `every`):
+
+  study_bingham.py --run OUT [-n 8] [--gdot-min 1e3] [--gdot-max 1e5] [--fields on,off]
+                   [--strain-per-reuse 7.0e-5] [--kmax 50] [--jobs 2] [--var NAME=VALUE ...]
+
+runs every (field, rate) as its own one-run sweep.py folder OUT/<field>_g<rate>/ (resumable),
+--jobs at a time, field-on runs with `-var every k`, k = min(kmax, floor(s/(gamma_dot dt))):
+the shear strain over which the magnetic forces are reused stays <= s (7.0e-5 is
+k = 50 at 7011 1/s, dt 2e-10, the largest k tested in study_every.py).  Then it merges the
+CSVs into OUT/all/sweep.csv (run folders linked beside it, so `mrpost flowcurve/figures/report
+OUT/all` read them) and prints the tables below for OUT/all/sweep.csv.
 """
 import argparse
 import csv
 import math
+import os
+import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -28,11 +44,87 @@ def wls_line(x, y, s):
     return a, b, cov, chi2, len(x) - 2
 
 
+HERE = Path(__file__).resolve().parent
+
+
+def run_sweeps(a):
+    out = Path(a.run).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    extra = dict(kv.split("=", 1) for kv in a.var)
+    dt = float(extra.get("dt", "2e-10"))
+    rates = list(np.logspace(math.log10(a.gdot_min), math.log10(a.gdot_max), a.n))
+    cases = []
+    for field in a.fields.split(","):
+        for g in rates:
+            k = max(1, min(a.kmax, int(math.floor(a.strain_per_reuse / (g * dt) + 1e-9))))
+            cases.append((field, g, k if field != "off" else 1))
+    cases.sort(key=lambda c: (c[0] != "on", -c[1]))   # slowest first
+
+    def one(c):
+        field, g, k = c
+        d = out / f"{field}_g{g:.4g}"
+        cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(d), "--gdot", f"{g:.10g}",
+               "--fields", field, "--jobs", "1", "--report", "120", f"--var=every={k}"]
+        cmd += [f"--var={kv}" for kv in a.var]
+        if a.binary:
+            cmd += ["--binary", a.binary]
+        if a.deck:
+            cmd += ["--deck", a.deck]
+        print("start", field, f"{g:.4g}", "every", k, flush=True)
+        with open(out / f"{field}_g{g:.4g}.sweep.txt", "a") as log:
+            rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+        print("end  ", field, f"{g:.4g}", "rc", rc, flush=True)
+        return d
+
+    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        dirs = list(ex.map(one, cases))
+    allp = out / "all"
+    allp.mkdir(exist_ok=True)
+    rows, fields = [], None
+    for d in dirs:
+        p = d / "sweep.csv"
+        if not p.exists():
+            continue
+        with open(p) as f:
+            r = csv.DictReader(f)
+            fields = r.fieldnames
+            for row in r:
+                rows.append(row)
+                link = allp / row["run"]
+                if not link.exists() and (d / row["run"]).is_dir():
+                    os.symlink(d / row["run"], link)
+    with open(allp / "sweep.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    print(f"merged {len(rows)} runs into {allp / 'sweep.csv'}\n")
+    for field, g, k in sorted(cases):
+        print(f"  {field} gamma_dot {g:.4g} 1/s: every {k}")
+    print()
+    return str(allp / "sweep.csv")
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("csv")
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("csv", nargs="?")
     ap.add_argument("--eta", type=float, default=1e-3)
+    ap.add_argument("--run", metavar="OUT", help="run the sweep into OUT first (see above)")
+    ap.add_argument("-n", type=int, default=8)
+    ap.add_argument("--gdot-min", type=float, default=1e3)
+    ap.add_argument("--gdot-max", type=float, default=1e5)
+    ap.add_argument("--fields", default="on,off")
+    ap.add_argument("--strain-per-reuse", type=float, default=7.0e-5)
+    ap.add_argument("--kmax", type=int, default=50)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--var", action="append", default=[], metavar="NAME=VALUE")
+    ap.add_argument("--binary", default=os.environ.get("MR_LIGGGHTS"))
+    ap.add_argument("--deck")
     a = ap.parse_args(argv)
+    if a.run:
+        a.csv = run_sweeps(a)
+    if not a.csv:
+        ap.error("give SWEEP.csv or --run OUT")
     rows = [r for r in csv.DictReader(open(a.csv)) if r["status"] == "done"]
     print("| field | gamma_dot (1/s) | tau (Pa) | err (Pa) | blocks | transient (us) | eta_f*gamma_dot (Pa) |")
     print("|---|---|---|---|---|---|---|")

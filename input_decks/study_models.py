@@ -1,26 +1,37 @@
 #!/usr/bin/python3
 """Study: the effect of each model choice on the steady wall stress at one shear
-rate, field on and off (issue 3).  Each variant is a sweep.py folder (resumable)
-with one V; the table is printed as Markdown from the sweep CSVs.
+rate (issue 3).  Each (variant, field) is a one-run sweep.py folder
+OUT/<variant>_<field>/ (resumable: runs with `done` are kept); the cases run
+--jobs at a time (each a serial LIGGGHTS run, each its own sweep.py --jobs 1).
+The table is printed as Markdown from the sweep CSVs, with the difference to the
+base of the same field in units of the combined error.
 
-  study_models.py --out study_models [--cell reduced|paper] [--t_run 20e-6] [--jobs 2]
-                  [--variants base,hooke,...] [--fields on,off]
+  study_models.py --out study_models [--cell paper|reduced] [--t_run 50e-6] [--every 10]
+                  [--jobs 2] [--variants base,hooke,...] [--fields on,off]
   study_models.py --out study_models --table      # only print the table
 
 Variants (one change each from base = hertz, y walls, magnetic walls, vorticity
 half, demag none, torque yes, external, dt 2e-10 s):
   hooke, yperiodic, walls_nonmag, vort_paper, demag_sphere, torque_off, local,
   dt_4e-10 (20 % of the Rayleigh time), dt_2.5e-11 (the paper's step).
+Variants that change only magnetism (walls_nonmag, demag_sphere, torque_off, local)
+are run with the field on only (field off has no dipole pair: same run as base off).
+`local` is not in the default list: it does not converge on this suspension at the
+paper's field (doc/study_shear_cell.md).  --every is the k at dt 2e-10 s; with a dt
+variant nout and every are scaled by 2e-10/dt, keeping the sampling interval and the
+reuse time k*dt of the magnetic forces (dt 4e-10: every k/2; dt 2.5e-11: every 8k).
 The 'reduced' cell is 25 x 25 um with the paper's film (Lz 69.6 um, 28 %).
 """
 import argparse
 import csv
+import math
+import os
+import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import sweep  # noqa: E402
 
 VARIANTS = {
     "base": {},
@@ -34,48 +45,103 @@ VARIANTS = {
     "dt_4e-10": {"dt": "4e-10"},
     "dt_2.5e-11": {"dt": "2.5e-11"},
 }
+MAGNETIC_ONLY = {"walls_nonmag", "demag_sphere", "torque_off", "local"}
+DEFAULT = [v for v in VARIANTS if v not in ("local", "dt_2.5e-11")]
 CELLS = {"reduced": {"Lx": "25e-6", "Ly": "25e-6"}, "paper": {}}
+
+
+def cases(names, fields):
+    out = []
+    for name in names:
+        for f in fields:
+            if f == "off" and name in MAGNETIC_ONLY:
+                continue
+            out.append((name, f))
+    return out
+
+
+def run_case(out, name, field, a):
+    vars_ = dict(CELLS[a.cell], t_run=a.t_run, every=a.every, seed=a.seed, **VARIANTS[name])
+    if "dt" in vars_:        # keep ~ the same sampling interval and reuse time k*dt
+        r = 2e-10 / float(vars_["dt"])
+        vars_["nout"] = str(max(1, round(1000 * r)))
+        vars_["every"] = str(max(1, round(int(a.every) * r)))
+    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out / f"{name}_{field}"),
+           "--V", a.V, "--fields", field, "--jobs", "1", "--report", "120"]
+    cmd += [f"--var={k}={v}" for k, v in vars_.items()]
+    if a.binary:
+        cmd += ["--binary", a.binary]
+    if a.deck:
+        cmd += ["--deck", a.deck]
+    print("start", name, field, " ".join(cmd), flush=True)
+    with open(out / f"{name}_{field}.sweep.txt", "a") as log:
+        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+    print("end  ", name, field, "rc", rc, flush=True)
+    return rc
+
+
+def read_row(out, name, field):
+    p = out / f"{name}_{field}" / "sweep.csv"
+    if not p.exists():
+        return None
+    rows = list(csv.DictReader(open(p)))
+    return rows[0] if rows else None
+
+
+def table(out, names, fields):
+    print("| variant | change | field | tau (Pa) | err (Pa) | blocks | transient (us) "
+          "| (tau - tau_base)/sqrt(e^2+e_base^2) | status |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, field in cases(names, fields):
+        row = read_row(out, name, field)
+        ch = VARIANTS[name] or "base"
+        if row is None:
+            print(f"| {name} | {ch} | {field} | not run | | | | | |")
+            continue
+        tt = f"{float(row['t_transient']) * 1e6:.2f}" if row["t_transient"] else ""
+        z = ""
+        base = read_row(out, "base", field)
+        if name != "base" and base and row["status"] == "done" and base["status"] == "done":
+            e = math.hypot(float(row["tau_err"]), float(base["tau_err"]))
+            d = float(row["tau"]) - float(base["tau"])
+            z = f"{d / e:+.2f}" if e > 0 else ("0 (both exact)" if d == 0 else "inf")
+        print(f"| {name} | {ch} | {field} | {row['tau']} | {row['tau_err']} | "
+              f"{row['n_blocks']} | {tt} | {z} | {row['status']} |")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="study_models")
-    ap.add_argument("--cell", default="reduced", choices=sorted(CELLS))
+    ap.add_argument("--cell", default="paper", choices=sorted(CELLS))
     ap.add_argument("--V", default="0.488")
-    ap.add_argument("--t_run", default="20e-6")
+    ap.add_argument("--t_run", default="50e-6")
+    ap.add_argument("--every", default="1", help="mr/dipole every k at dt 2e-10 s (deck -var every)")
+    ap.add_argument("--seed", default="1")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--fields", default="on,off")
-    ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--variants", default=",".join(DEFAULT))
+    ap.add_argument("--binary", default=os.environ.get("MR_LIGGGHTS"))
+    ap.add_argument("--deck", help="in.shear_cell to use (default: sweep.py's)")
     ap.add_argument("--table", action="store_true")
     a = ap.parse_args(argv)
-    out = Path(a.out)
+    out = Path(a.out).resolve()
     names = [v for v in a.variants.split(",") if v]
+    fields = [f for f in a.fields.split(",") if f]
     for name in names:
         if name not in VARIANTS:
             ap.error(f"unknown variant {name!r} (known: {', '.join(VARIANTS)})")
     if not a.table:
-        for name in names:
-            vars_ = dict(CELLS[a.cell], t_run=a.t_run, **VARIANTS[name])
-            if "dt" in vars_:        # keep ~ the same number of samples
-                vars_["nout"] = str(max(1, round(1000 * 2e-10 / float(vars_["dt"]))))
-            args = ["--out", str(out / name), "--V", a.V, "--fields", a.fields,
-                    "--jobs", str(a.jobs), "--report", "60"]
-            args += [f"--var={k}={v}" for k, v in vars_.items()]
-            print(f"=== variant {name}: {VARIANTS[name] or 'base'}", flush=True)
-            if sweep.main(args) != 0:
-                return 1
-    print(f"\n| variant | change | field | tau (Pa) | err (Pa) | blocks | transient (us) | status |")
-    print("|---|---|---|---|---|---|---|---|")
-    for name in names:
-        p = out / name / "sweep.csv"
-        if not p.exists():
-            print(f"| {name} | {VARIANTS[name]} | - | not run | | | | |")
-            continue
-        for row in csv.DictReader(open(p)):
-            tt = f"{float(row['t_transient']) * 1e6:.2f}" if row["t_transient"] else ""
-            print(f"| {name} | {VARIANTS[name] or 'base'} | {row['field']} | {row['tau']} | "
-                  f"{row['tau_err']} | {row['n_blocks']} | {tt} | {row['status']} |")
+        out.mkdir(parents=True, exist_ok=True)
+        todo = cases(names, fields)
+        # longest first: field on before off, small dt first
+        todo.sort(key=lambda c: (c[1] != "on", -1.0 / float(VARIANTS[c[0]].get("dt", 2e-10))))
+        todo.sort(key=lambda c: c[1] != "on")
+        with ThreadPoolExecutor(max_workers=a.jobs) as ex:
+            rcs = list(ex.map(lambda c: run_case(out, c[0], c[1], a), todo))
+        if any(rcs):
+            print("some cases failed:", rcs)
+    table(out, names, fields)
     return 0
 
 
