@@ -137,8 +137,8 @@ def main():
     print(f"\nmr/dipole ns per pair inside the cutoff ({npairs} pairs), serial:")
     print(f"  pair alone, frozen positions: {ns_alone:.1f} ns/pair "
           f"({g('mr/dipole alone np1', 'Pair') / a.pair_steps / list_entries * 1e9:.1f} ns per "
-          f"list entry; the newton-off half list holds {list_entries:.0f} entries, periodic "
-          f"images of cross-boundary pairs twice)")
+          f"list entry; the list holds {list_entries:.0f} entries for {npairs_skin} pairs "
+          f"inside cutoff + skin)")
     print(f"  Pair(external) - Pair(none) in the shear cell: {ns_diff:.1f} ns/pair")
     if not a.no_lammps:
         print(f"  LAMMPS lj/cut/dipole/cut eps 0, same positions and cutoffs: {ns_lmp:.1f} ns/pair "
