@@ -9,7 +9,7 @@ from __future__ import annotations
 import base64
 import io as _pyio
 import os
-from typing import Iterable, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 import matplotlib
 
@@ -24,6 +24,15 @@ from .stats import moving_average, PAPER_WINDOWS  # noqa: E402
 
 FORMATS = ("png", "svg")
 
+
+def _finish(fig, ax, title: str = ""):
+    """Title, legend, grid and tight layout: the common end of the line plots."""
+    if title:
+        ax.set_title(title)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
 
 def save(fig, base, formats: Sequence[str] = FORMATS, dpi: int = 150) -> List[str]:
     """Write ``fig`` to ``base.png``, ``base.svg``…; returns the paths and closes the figure."""
@@ -105,12 +114,7 @@ def plot_blocking(b, title: str = ""):
     ax.set_xscale("log", base=2)
     ax.set_xlabel("block size (samples)")
     ax.set_ylabel("standard error of mean")
-    if title:
-        ax.set_title(title)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, title)
 
 
 # ------------------------------------------------------------------------------------------
@@ -142,12 +146,7 @@ def plot_flowcurve(fc, carrier: bool = True, title: str = ""):
     ax.set_xlabel("shear rate γ̇ (1/s)")
     ax.set_ylabel("shear stress τ (Pa)")
     ax.set_xlim(left=0)
-    if title:
-        ax.set_title(title)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, title)
 
 
 def plot_mason(fc, title: str = ""):
