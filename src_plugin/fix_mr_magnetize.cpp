@@ -41,7 +41,6 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
   static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
   for (int k = 0; k < 3; ++k) Harg_[k].parse(lmp, STYLE, comp[k], arg[4 + k]);
 
-  bool model_set = false;
   int iarg = 7;
   while (iarg < narg) {
     const char *kw = arg[iarg];
@@ -66,7 +65,6 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
         MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'model' (three_domain, linear, saturated)",
                 STYLE, m);
       }
-      model_set = true;
     } else if (strcmp(kw, "mode") == 0) {
       const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
       if (strcmp(m, "external") == 0) mode_ = MODE_EXTERNAL;
@@ -107,7 +105,6 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
       MR_FAIL(lmp, "%s: unknown keyword '%s'", STYLE, kw);
     }
   }
-  (void)model_set;  // three_domain (the paper's curve) is the documented default
 
   vector_flag = 1;
   size_vector = 6;
