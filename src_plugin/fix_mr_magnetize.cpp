@@ -25,6 +25,7 @@ const char *const FixMRMagnetize::MOMENT_PROPERTY = "mr_moment";
 
 namespace {
 const char *const STYLE = "Fix mr/magnetize";
+const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
 const int RESTART_VERSION = 1;
 }
 
@@ -38,8 +39,7 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
             "after the style name", STYLE, narg < 4 ? "" : arg[3]);
   if (narg < 7)
     MR_FAIL(lmp, "%s: keyword 'field' needs three values Hx Hy Hz, got %d", STYLE, narg - 4);
-  static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
-  for (int k = 0; k < 3; ++k) Harg_[k].parse(lmp, STYLE, comp[k], arg[4 + k]);
+  for (int k = 0; k < 3; ++k) Harg_[k].parse(lmp, STYLE, FIELD[k], arg[4 + k]);
 
   int iarg = 7;
   while (iarg < narg) {
@@ -142,8 +142,7 @@ void FixMRMagnetize::init()
 {
   if (!atom->radius_flag)
     MR_FAIL(lmp, "%s requires per-atom radius (atom_style sphere or granular)", STYLE);
-  static const char *const comp[3] = {"field (x)", "field (y)", "field (z)"};
-  for (int k = 0; k < 3; ++k) Harg_[k].init(lmp, STYLE, comp[k]);
+  for (int k = 0; k < 3; ++k) Harg_[k].init(lmp, STYLE, FIELD[k]);
 
   fix_moment_ = static_cast<FixPropertyAtom *>(
       modify->find_fix_property(MOMENT_PROPERTY, "property/atom", "vector", 3, 0, style));
