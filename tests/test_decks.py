@@ -69,3 +69,9 @@ def test_too_large_time_step_is_reported(binary, tmp_path):
     assert "% of rayleigh time" in " ".join(big.warnings())
     ok = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "ok", variables=v)
     assert not [w for w in ok.warnings() if "rayleigh" in w or "hertz" in w]
+
+
+def test_bad_young_modulus_is_rejected(binary, tmp_path):
+    v = dict(TINY, V="0.05", field="on", E="-5")
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
+    assert r.returncode != 0 and "youngsModulus" in r.error_message()
