@@ -21,8 +21,8 @@ wall plane ``z_lo`` (z - R <= z_lo + tol R; likewise z + R >= z_hi - tol R for t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, asdict
-from typing import Dict, List, Optional, Sequence
+from dataclasses import dataclass
+from typing import Dict, List, Sequence
 
 import numpy as np
 from scipy.spatial import cKDTree

@@ -229,7 +229,7 @@ def _chain_rows(a, files, progress):
 
 
 def cmd_chains(a, progress):
-    from .chains import write_chain_csv, CHAIN_CSV_COLUMNS
+    from .chains import write_chain_csv
     rows = _chain_rows(a, a.dumps, progress)
     if a.json:
         _dump_json(rows)

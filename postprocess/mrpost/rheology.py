@@ -17,7 +17,7 @@ import math
 import os
 import warnings
 from dataclasses import dataclass, asdict
-from typing import Dict, List, Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 from scipy.optimize import curve_fit
@@ -78,6 +78,18 @@ def _line(g, a, b):
     return a + b * g
 
 
+def _point_sigma(tau_err, ok):
+    """The per-point errors of the points kept (``ok``) for a weighted fit: NaN or zero
+    entries replaced by the median of the positive ones; None if there are none."""
+    if tau_err is None:
+        return None
+    e = np.asarray(tau_err, float)[ok]
+    pos = np.isfinite(e) & (e > 0)
+    if not pos.any():
+        return None
+    return np.where(pos, e, np.median(e[pos]))
+
+
 def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True, scale: bool = False) -> BinghamFit:
     """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot.
 
@@ -93,15 +105,8 @@ def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True, scale
         raise ValueError(f"bingham_fit: need at least 2 points, got {len(g)}")
     if len(np.unique(g)) < 2:
         raise ValueError("bingham_fit: need at least 2 distinct shear rates")
-    sigma = None
-    weighted = False
-    if tau_err is not None:
-        e = np.asarray(tau_err, float)[ok]
-        pos = np.isfinite(e) & (e > 0)
-        if pos.any():
-            e = np.where(pos, e, np.median(e[pos]))
-            sigma = e
-            weighted = True
+    sigma = _point_sigma(tau_err, ok)
+    weighted = sigma is not None
     # linear model: initial guess from unweighted polyfit
     b0, a0 = np.polyfit(g, t, 1)
     if len(g) == 2:
@@ -143,12 +148,7 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
     g, t = g[ok], t[ok]
     if len(g) < 1:
         raise ValueError("newtonian_fit: no points")
-    sigma = None
-    if tau_err is not None:
-        e = np.asarray(tau_err, float)[ok]
-        pos = np.isfinite(e) & (e > 0)
-        if pos.any():
-            sigma = np.where(pos, e, np.median(e[pos]))
+    sigma = _point_sigma(tau_err, ok)
     if len(g) == 1:
         eta = t[0] / g[0]
         err = (sigma[0] / g[0]) if sigma is not None else float("nan")
