@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from mrharness import read_dump, run_lmp
 
@@ -201,7 +200,6 @@ def test_overlapping_insertion_field_on(binary, tmp_path):
 def small_cell(tmp_path, Lx, Ly, Lz, V, nsteps, field="on", phi=None, pts=None, dt=2e-10,
                period=None, eta=1e-3, every=None):
     """Walls of spheres R_w = 2.5 um (types 2, 3; not magnetic), MR type 1."""
-    Rw = 2.5e-6
     if pts is None:
         pos, rad, typ = mb.make_config(phi=phi, seed=5, Lx=Lx, Ly=Ly, Lz=Lz)
     else:

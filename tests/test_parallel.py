@@ -44,7 +44,7 @@ def _static(tmp_path, np_, mag, newton):
               + "thermo_modify format float %.17g\n"
               + dump_lines() + "run 0\n")
     run = run_lmp(script, d, np_=np_)
-    assert f"2 by 1 by 1 MPI processor grid" in run.output if np_ == 2 else True
+    assert "2 by 1 by 1 MPI processor grid" in run.output if np_ == 2 else True
     frame = read_dump(d / "dump.txt")[0][1]
     return pos, rad, frame_arrays(frame)
 

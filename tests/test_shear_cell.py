@@ -6,7 +6,6 @@ Couette profile that force-free particles relax to, and momentum balance.
 """
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
