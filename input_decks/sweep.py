@@ -175,6 +175,43 @@ def write_csv(out, runs, name="sweep.csv"):
     return out / name
 
 
+# ----------------------------------------------------------------- diagnosis
+TS_WARN = re.compile(r"time-step is ([0-9.]+) % of (rayleigh|hertz) time")
+
+
+def diagnose(rdir):
+    """What LIGGGHTS said about a run: its first ERROR line and the largest time step
+    fractions (of the Rayleigh and Hertz times) in its check/timestep/gran warnings and
+    errors, with the remedy when the time step is the cause.  {} when there is no log."""
+    log = rdir / "log.liggghts"
+    if not log.exists():
+        return {}
+    d = {"error": "", "rayleigh_pct": 0.0, "hertz_pct": 0.0, "hint": ""}
+    for line in log.read_text(errors="replace").splitlines():
+        for m in TS_WARN.finditer(line):
+            key = m.group(2) + "_pct"
+            d[key] = max(d[key], float(m.group(1)))
+        if line.startswith("ERROR") and not d["error"]:
+            d["error"] = line.strip()
+    if d["error"] and (TS_WARN.search(d["error"]) or d["rayleigh_pct"] > 100
+                       or d["hertz_pct"] > 50):
+        d["hint"] = ("the time step is too large for the contacts: reduce -var dt (about 10 % "
+                     "of the Rayleigh time is safe) or soften the contacts with -var E")
+    return d
+
+
+def diagnosis_text(d):
+    parts = []
+    if d.get("error"):
+        parts.append(d["error"])
+    if d.get("rayleigh_pct", 0) > 0 or d.get("hertz_pct", 0) > 0:
+        parts.append(f"time-step warnings: up to {d['rayleigh_pct']:.0f} % of the Rayleigh time, "
+                     f"{d['hertz_pct']:.0f} % of the Hertz time")
+    if d.get("hint"):
+        parts.append("cause: " + d["hint"])
+    return "; ".join(parts)
+
+
 # ----------------------------------------------------------------- local runner
 def stale_process(rdir):
     """Kill a liggghts-mr left running in rdir by an interrupted sweep (our own child)."""
@@ -290,12 +327,17 @@ def run_local(args, out, runs):
                 (rdir / "running.pid").unlink(missing_ok=True)
                 ok = rc == 0 and progress_of(rdir) > 0
                 marker = "done" if ok else "failed"
-                (rdir / marker).write_text(json.dumps(dict(returncode=rc, wall_s=dt)) + "\n")
+                diag = diagnose(rdir)
+                (rdir / marker).write_text(json.dumps(dict(returncode=rc, wall_s=dt,
+                                                           **diag)) + "\n")
                 del active[pid]
                 nfin += 1
                 row = csv_row(out, run)
                 print(f"[{nfin}/{len(runs)}] {marker} {run['run']} in {dt:.1f} s: tau = "
                       f"{row['tau']} +- {row['tau_err']} Pa", flush=True)
+                if not ok or diag.get("rayleigh_pct") or diag.get("hertz_pct"):
+                    print("  " + (diagnosis_text(diag) or f"exit code {rc}, no ERROR line in "
+                                  f"{rdir / 'log.liggghts'}"), flush=True)
                 write_csv(out, runs)
             if active and time.time() - last_report > args.report:
                 last_report = time.time()

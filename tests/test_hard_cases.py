@@ -11,6 +11,7 @@ time-step warnings (fix check/timestep/gran) before it stops with an ERROR.
 """
 import math
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -413,10 +414,55 @@ def test_too_large_dt_warns_and_stops(binary, tmp_path):
     ke0 = 2 * 0.5 * RHO * 4 / 3 * math.pi * R ** 3 * 5.0 ** 2
     ke = [float(r["KinEng"]) for r in thermo_table(out)]
     assert max(ke) > 3 * ke0
-    # ... and LIGGGHTS stops with an ERROR once the fast particles leave the box
-    # (the ERROR it prints is a consequence, e.g. "Atom types must start from 1
-    # for granular simulations" when the box has emptied of a type, or "Lost
-    # atoms"): the time-step warnings above it name the cause.
+    # ... and, without a stop, LIGGGHTS only stops once the fast particles leave the
+    # box, with an ERROR that is a consequence (e.g. "Atom types must start from 1 for
+    # granular simulations" or "Lost atoms"): only the warnings above it name the
+    # cause.  The decks therefore also carry the stopping check of the next test.
     assert run.returncode != 0 and run.error_message(), out[-3000:]
     first_err = out.index("ERROR")
     assert out.index("of rayleigh time") < first_err
+
+
+def test_too_large_dt_stops_with_a_clear_error(binary, tmp_path):
+    """The same collision with the decks' stopping check (LIGGGHTS' own
+    check/timestep/gran with `error yes`, limits 100 % of the Rayleigh time and 50 %
+    of the Hertz time): the run stops at the first check with an ERROR naming the
+    fraction of the Rayleigh time, before any atom is lost or energy is injected."""
+    dt = 5e-9
+    s = header((-10e-6, 10e-6, -10e-6, 10e-6, -10e-6, 10e-6), boundary="f f f")
+    s += HYBRID.format(popts="")
+    s += ("create_atoms 1 single 0 0 -2.3e-6 units box\ncreate_atoms 1 single 0 0 2.3e-6 units box\n"
+          f"set group all diameter {2 * R!r} density {RHO!r}\n"
+          "velocity all set 0 0 0 units box\n"
+          "set atom 1 vz 5.0\nset atom 2 vz -5.0\n"
+          f"fix mag all mr/magnetize field 0 0 {H_PAPER!r}\nfix integ all nve/sphere\n"
+          "fix tsstop all check/timestep/gran 5 1.0 0.5 warn no error yes\n"
+          f"timestep {dt!r}\nthermo_style custom step atoms ke\nthermo_modify lost error norm no\n"
+          "thermo 1\nrun 400\n")
+    run = run_lmp(s, tmp_path, check=False, timeout=120)
+    out = run.output
+    assert run.returncode != 0
+    m = re.search(r"ERROR: Fix check/timestep/gran \(id tsstop\): time-step is ([0-9.]+) % "
+                  r"of rayleigh time", out)
+    assert m, out[-3000:]
+    assert abs(float(m.group(1)) / 100 - dt / RAYLEIGH) < 0.01 * dt / RAYLEIGH
+    assert out.count("ERROR") == 1 and "Lost atoms" not in out
+    rows = thermo_table(out)
+    # it stops in the end_of_step of step 5, before that step's thermo line
+    assert int(rows[-1]["Step"]) == 4 and all(int(r["Atoms"]) == 2 for r in rows)
+
+
+def test_stopping_check_stays_silent_in_the_paper_cell(binary, tmp_path):
+    """The stopping check must not fire on a sound run: the shear cell at 1e5 1/s
+    (the fastest wall of the hard cases) with the deck's defaults runs to the end."""
+    deck = Path(__file__).resolve().parent.parent / "input_decks"
+    r = subprocess.run([str(binary), "-in", str(deck / "in.shear_cell"), "-var", "field", "on",
+                        "-var", "V", "2.0", "-var", "Lx", "25e-6", "-var", "Ly", "10e-6",
+                        "-var", "Lz", "20e-6", "-var", "phi", "0.2", "-var", "t_run", "1e-7",
+                        "-var", "nout", "100", "-var", "mrdir", str(deck)],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:]
+    log = (tmp_path / "log.liggghts").read_text()
+    assert re.search(r"^fix\s+tsstop all check/timestep/gran 100 1.0 0.5 warn no error yes",
+                     log, re.M), "the deck no longer carries the stopping check"
+    assert not re.search(r"^ERROR", log, re.M)

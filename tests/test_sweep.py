@@ -143,3 +143,38 @@ def test_interrupted_sweep_continues_runs_from_checkpoints(binary, tmp_path):
     t = sweep.read_table(rdir / "stress.txt")
     assert len(t["TimeStep"]) == 400 and np.all(np.diff(t["TimeStep"]) == 200)
     assert read_csv(out / "sweep.csv")[0]["status"] == "done"
+
+
+def test_sweep_surfaces_the_time_step_error(binary, tmp_path):
+    """A run whose time step is above the Rayleigh time is stopped by the deck's
+    `check/timestep/gran ... error yes` at step 100; the sweep prints LIGGGHTS' ERROR,
+    the time-step fractions and the remedy, and keeps them in the run's `failed` marker."""
+    out = tmp_path / "ts"
+    r = subprocess.run(sweep_cmd(out, "--fields", "on", "--gdot", "1e4", "--var=dt=5e-9",
+                                 "--var=t_run=2e-6", "--var=nout=50", "--jobs", "1"),
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert re.search(r"failed on_V\S+ in", r.stdout), r.stdout
+    assert re.search(r"ERROR: Fix check/timestep/gran \(id tsstop\): time-step is "
+                     r"2[0-9][0-9]\.\d+ % of rayleigh time", r.stdout), r.stdout
+    assert "cause: the time step is too large for the contacts: reduce -var dt" in r.stdout
+    run = next(out.glob("on_V*"))
+    marker = json.loads((run / "failed").read_text())
+    assert marker["returncode"] != 0 and 200 < marker["rayleigh_pct"] < 300
+    assert "reduce -var dt" in marker["hint"]
+    # stopped at the first check (step 100), long before the particles could leave the box
+    log = (run / "log.liggghts").read_text()
+    assert "Lost atoms" not in log and "Atom types must start" not in log
+    assert read_csv(out / "sweep.csv")[0]["status"] == "failed"
+
+
+def test_diagnose_reads_warnings_without_error(tmp_path):
+    """A run that only warned: the largest fractions are read, no cause is claimed."""
+    (tmp_path / "log.liggghts").write_text(
+        "WARNING: time-step is 23.500000 % of rayleigh time (x.cpp:1)\n"
+        "WARNING: time-step is 31.250000 % of rayleigh time (x.cpp:1)\n"
+        "WARNING: time-step is 4.000000 % of hertz time (x.cpp:1)\n")
+    d = sweep.diagnose(tmp_path)
+    assert d["rayleigh_pct"] == 31.25 and d["hertz_pct"] == 4.0
+    assert d["error"] == "" and d["hint"] == ""
+    assert "31 % of the Rayleigh time" in sweep.diagnosis_text(d)
