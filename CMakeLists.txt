@@ -9,6 +9,7 @@ project(liggghts-mr CXX)
 set(LIGGGHTS_INCLUDE_DIR "/usr/include/liggghts" CACHE PATH "LIGGGHTS headers (lammps.h, fix.h, ...)")
 set(LIGGGHTS_LIBRARY "" CACHE FILEPATH "LIGGGHTS library (libliggghts.so); empty: search the system")
 option(MR_BUILD_TESTS "Build the C++ unit tests of the physics kernels (needs GoogleTest)" ON)
+option(MR_NATIVE "Compile for this machine's CPU (-march=native: AVX2/AVX-512 in the pair loop)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -53,6 +54,11 @@ add_executable(liggghts-mr
 target_include_directories(liggghts-mr PRIVATE src_plugin ${LIGGGHTS_INCLUDE_DIR})
 target_link_libraries(liggghts-mr PRIVATE mr_kernels ${LIGGGHTS_LIB} MPI::MPI_CXX)
 target_compile_options(liggghts-mr PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# errno is never read here; without this flag sqrt() keeps the pair loop scalar
+target_compile_options(liggghts-mr PRIVATE -fno-math-errno)
+if(MR_NATIVE)
+  target_compile_options(liggghts-mr PRIVATE -march=native)
+endif()
 install(TARGETS liggghts-mr RUNTIME DESTINATION bin)
 
 if(MR_BUILD_TESTS)

@@ -70,80 +70,72 @@ inline void add_dipole_H(const double *del, double rsq, const double *m, double 
 }
 
 
-// Batch form of dipole_pair for the pair style's inner loop (n partners j of
-// one atom i, structure of arrays, no branches so the compiler can vectorize).
-// In: dx,dy,dz = r_i - r_j, rsq = |r_i - r_j|^2 > 0, sig = R_i + R_j (guard
-// distance), mjx,mjy,mjz = m_j; mi = m_i. Out: F (force on i), Ti = m_i x B_j(r_i),
-// Tj = m_j x B_i(r_j), U (pair energy). Same formulas as dipole_pair; the guard
-// is applied as 1/r_eval = min(1/r, 1/sig).
-inline __attribute__((noinline)) void dipole_pair_batch(int n, const double *dx, const double *dy, const double *dz,
-                              const double *rsq, const double *sig, const double *mjx,
-                              const double *mjy, const double *mjz, const double *mi,
-                              double *Fx, double *Fy, double *Fz, double *Tix, double *Tiy,
-                              double *Tiz, double *Tjx, double *Tjy, double *Tjz, double *U)
+// The pair style's inner-loop forms of dipole_pair: scalars in and out, no
+// branches, inlined into loops the compiler vectorizes. In: d = r_i - r_j,
+// rsq = |d|^2 > 0, sig = R_i + R_j (the guard: 1/r_eval = min(1/r, 1/sig)).
+
+// General moments m_i, m_j. Out: F (force on i), Ti = m_i x B_j(r_i),
+// Tj = m_j x B_i(r_j), U (pair energy). Same formulas as dipole_pair.
+inline void dipole_pair_general(double dx, double dy, double dz, double rsq, double sig,
+                                double mix, double miy, double miz, double jx, double jy,
+                                double jz, double &Fx, double &Fy, double &Fz, double &Tix,
+                                double &Tiy, double &Tiz, double &Tjx, double &Tjy,
+                                double &Tjz, double &U)
 {
-  const double mix = mi[0], miy = mi[1], miz = mi[2];
-  for (int k = 0; k < n; ++k) {
-    const double rinv = 1.0 / std::sqrt(rsq[k]);
-    const double sinv = 1.0 / sig[k];
-    const double re = rinv < sinv ? rinv : sinv;
-    const double ex = dx[k] * rinv, ey = dy[k] * rinv, ez = dz[k] * rinv;
-    const double r3 = MU0_OVER_4PI * (re * re * re);
-    const double r4 = 3.0 * r3 * re;
-    const double jx = mjx[k], jy = mjy[k], jz = mjz[k];
-    const double mie = mix * ex + miy * ey + miz * ez;
-    const double mje = jx * ex + jy * ey + jz * ez;
-    const double mij = mix * jx + miy * jy + miz * jz;
-    const double mm = mie * mje;
-    const double c = mij - 5.0 * mm;
-    Fx[k] = r4 * (mie * jx + mje * mix + c * ex);
-    Fy[k] = r4 * (mie * jy + mje * miy + c * ey);
-    Fz[k] = r4 * (mie * jz + mje * miz + c * ez);
-    const double cx = miy * jz - miz * jy;  // m_i x m_j
-    const double cy = miz * jx - mix * jz;
-    const double cz = mix * jy - miy * jx;
-    const double a = 3.0 * mje, b = 3.0 * mie;
-    Tix[k] = r3 * (a * (miy * ez - miz * ey) - cx);
-    Tiy[k] = r3 * (a * (miz * ex - mix * ez) - cy);
-    Tiz[k] = r3 * (a * (mix * ey - miy * ex) - cz);
-    Tjx[k] = r3 * (b * (jy * ez - jz * ey) + cx);
-    Tjy[k] = r3 * (b * (jz * ex - jx * ez) + cy);
-    Tjz[k] = r3 * (b * (jx * ey - jy * ex) + cz);
-    U[k] = r3 * (mij - 3.0 * mm);
-  }
+  const double rinv = 1.0 / std::sqrt(rsq);
+  const double sinv = 1.0 / sig;
+  const double re = rinv < sinv ? rinv : sinv;
+  const double ex = dx * rinv, ey = dy * rinv, ez = dz * rinv;
+  const double r3 = MU0_OVER_4PI * (re * re * re);
+  const double r4 = 3.0 * r3 * re;
+  const double mie = mix * ex + miy * ey + miz * ez;
+  const double mje = jx * ex + jy * ey + jz * ez;
+  const double mij = mix * jx + miy * jy + miz * jz;
+  const double mm = mie * mje;
+  const double c = mij - 5.0 * mm;
+  Fx = r4 * (mie * jx + mje * mix + c * ex);
+  Fy = r4 * (mie * jy + mje * miy + c * ey);
+  Fz = r4 * (mie * jz + mje * miz + c * ez);
+  const double cx = miy * jz - miz * jy;  // m_i x m_j
+  const double cy = miz * jx - mix * jz;
+  const double cz = mix * jy - miy * jx;
+  const double a = 3.0 * mje, b = 3.0 * mie;
+  Tix = r3 * (a * (miy * ez - miz * ey) - cx);
+  Tiy = r3 * (a * (miz * ex - mix * ez) - cy);
+  Tiz = r3 * (a * (mix * ey - miy * ex) - cz);
+  Tjx = r3 * (b * (jy * ez - jz * ey) + cx);
+  Tjy = r3 * (b * (jz * ex - jx * ez) + cy);
+  Tjz = r3 * (b * (jx * ey - jy * ex) + cz);
+  U = r3 * (mij - 3.0 * mm);
 }
-// Batch form for moments all along one unit vector h, m = mu h (mode external
-// in a uniform field): with c = h.e and s = k mu_i mu_j / r^3,
+
+// Moments along one unit vector h, m = mu h (mode external in a uniform field),
+// kmm = mu0/(4 pi) mu_i mu_j: with c = h.e and s = kmm / r^3,
 //   F_i = 3 s / r [2 c h + (1 - 5 c^2) e],  U = s (1 - 3 c^2),
-//   T_i = T_j = h x (3 c s e),
-// so only the vector A = 3 c s e is returned for the torques (the caller sums
-// A over partners and takes h x sum once per atom). Same guard as dipole_pair.
-inline void dipole_pair_aligned_batch(int n, const double *dx, const double *dy,
-                                      const double *dz, const double *rsq, const double *sig,
-                                      const double *muj, double mui, const double *h,
-                                      double *Fx, double *Fy, double *Fz, double *Ax,
-                                      double *Ay, double *Az, double *U)
+//   T_i = T_j = h x A with A = 3 c s e,
+// so only A is returned for the torques (the caller sums A over partners and
+// takes h x sum once per atom). Same guard as dipole_pair.
+inline void dipole_pair_aligned(double dx, double dy, double dz, double rsq, double sig,
+                                double kmm, double hx, double hy, double hz, double &Fx,
+                                double &Fy, double &Fz, double &Ax, double &Ay, double &Az,
+                                double &U)
 {
-  const double hx = h[0], hy = h[1], hz = h[2];
-  const double kmui = MU0_OVER_4PI * mui;
-  for (int k = 0; k < n; ++k) {
-    const double rinv = 1.0 / std::sqrt(rsq[k]);
-    const double sinv = 1.0 / sig[k];
-    const double re = rinv < sinv ? rinv : sinv;
-    const double ex = dx[k] * rinv, ey = dy[k] * rinv, ez = dz[k] * rinv;
-    const double c = hx * ex + hy * ey + hz * ez;
-    const double s = kmui * muj[k] * (re * re * re);
-    const double f = 3.0 * s * re;
-    const double a = f * 2.0 * c, b = f * (1.0 - 5.0 * c * c);
-    Fx[k] = a * hx + b * ex;
-    Fy[k] = a * hy + b * ey;
-    Fz[k] = a * hz + b * ez;
-    const double t = 3.0 * c * s;
-    Ax[k] = t * ex;
-    Ay[k] = t * ey;
-    Az[k] = t * ez;
-    U[k] = s * (1.0 - 3.0 * c * c);
-  }
+  const double rinv = 1.0 / std::sqrt(rsq);
+  const double sinv = 1.0 / sig;
+  const double re = rinv < sinv ? rinv : sinv;
+  const double ex = dx * rinv, ey = dy * rinv, ez = dz * rinv;
+  const double c = hx * ex + hy * ey + hz * ez;
+  const double s = kmm * (re * re * re);
+  const double f = 3.0 * s * re;
+  const double a = f * 2.0 * c, b = f * (1.0 - 5.0 * c * c);
+  Fx = a * hx + b * ex;
+  Fy = a * hy + b * ey;
+  Fz = a * hz + b * ez;
+  const double t = 3.0 * c * s;
+  Ax = t * ex;
+  Ay = t * ey;
+  Az = t * ez;
+  U = s * (1.0 - 3.0 * c * c);
 }
 
 }  // namespace MR

@@ -278,8 +278,9 @@ void PairMRDipole::unpack_reverse_comm(int n, int *list, double *buf)
 }
 
 // Positions + radius and moments + nonzero flag of owned and ghost atoms, packed
-// four to an atom, so the inner loops read contiguous memory.
-void PairMRDipole::pack_atoms()
+// four to an atom, so the inner loops read contiguous memory; with a common
+// direction h also the projections m.h (the reduced kernel's only moment input).
+void PairMRDipole::pack_atoms(const double *h)
 {
   double **x = atom->x;
   double **mom = fix_moment_->array_atom;
@@ -287,11 +288,13 @@ void PairMRDipole::pack_atoms()
   const int nall = atom->nlocal + atom->nghost;
   xs_.resize(4 * (size_t)nall);
   ms_.resize(4 * (size_t)nall);
+  mh_.resize(nall);
   for (int k = 0; k < nall; ++k) {
     double *xk = &xs_[4 * k], *mk = &ms_[4 * k];
     xk[0] = x[k][0], xk[1] = x[k][1], xk[2] = x[k][2], xk[3] = radius[k];
     mk[0] = mom[k][0], mk[1] = mom[k][1], mk[2] = mom[k][2];
     mk[3] = (mom[k][0] != 0.0 || mom[k][1] != 0.0 || mom[k][2] != 0.0) ? 1.0 : 0.0;
+    if (h) mh_[k] = mom[k][0] * h[0] + mom[k][1] * h[1] + mom[k][2] * h[2];
   }
   int maxj = 0;
   for (int ii = 0; ii < list->inum; ++ii)
@@ -301,53 +304,92 @@ void PairMRDipole::pack_atoms()
   bj_.resize(stride_);
 }
 
-// The partners of i inside the cutoff (branch-free: every candidate is written,
-// the count advances only for real partners). Fills the first columns of the
-// batch: dx dy dz rsq sigma and mu (aligned: m_j.h) or mx my mz.
-int PairMRDipole::gather(int i, const double *h)
+// The partners of i inside the cutoff with a nonzero moment (branch-free: every
+// candidate is written, the count advances only for real ones), gathered into
+// the first columns of the batch: bj, dx dy dz sigma and m_j.h (ALIGNED: all
+// moments along h, so m_j.h = 0 means m_j = 0) or m_j, so that the kernel loops
+// read contiguous memory.
+template <bool ALIGNED> int PairMRDipole::gather(int i)
 {
-  const double *xs = &xs_[0], *ms = &ms_[0];
+  const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0];
   const double xi = xs[4 * i], yi = xs[4 * i + 1], zi = xs[4 * i + 2], ri = xs[4 * i + 3];
   const double cutf = 0.5 * cutoff_factor_;
   const int *jlist = list->firstneigh[i];
   const int jnum = list->numneigh[i];
-  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
-  double *m0 = col(5), *m1 = col(6), *m2 = col(7);
+  double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ), *sig = col(C_SIG);
+  double *m0 = col(C_MX), *m1 = col(C_MY), *m2 = col(C_MZ);
   int *bj = &bj_[0];
   int n = 0;
   for (int jj = 0; jj < jnum; ++jj) {
     const int j = jlist[jj] & NEIGHMASK;
-    const double *xj = xs + 4 * j, *mj = ms + 4 * j;
+    const double *xj = xs + 4 * j;
     const double ddx = xi - xj[0], ddy = yi - xj[1], ddz = zi - xj[2];
     const double r2 = ddx * ddx + ddy * ddy + ddz * ddz;
     const double sigma = ri + xj[3];
     const double rc = cutf * sigma;
     bj[n] = j;
-    dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, rsq[n] = r2, sig[n] = sigma;
-    if (h) {
-      m0[n] = mj[0] * h[0] + mj[1] * h[1] + mj[2] * h[2];
+    dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, sig[n] = sigma;
+    bool magnetic;
+    if (ALIGNED) {
+      m0[n] = mh[j];
+      magnetic = mh[j] != 0.0;
     } else {
+      const double *mj = ms + 4 * j;
       m0[n] = mj[0], m1[n] = mj[1], m2[n] = mj[2];
+      magnetic = mj[3] != 0.0;
     }
-    n += (r2 < rc * rc) & (r2 != 0.0) & (mj[3] != 0.0);
+    n += (r2 < rc * rc) & (r2 != 0.0) & magnetic;
   }
   return n;
 }
+
+namespace {
+
+// The kernels over one atom's gathered partners (restrict: the columns do not
+// alias, so the loops vectorize).
+__attribute__((noinline)) void aligned_block(int n, const double *__restrict__ dx, const double *__restrict__ dy,
+                   const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ muj, double kmi,
+                   const double *h, double *__restrict__ Fx, double *__restrict__ Fy,
+                   double *__restrict__ Fz, double *__restrict__ Ax, double *__restrict__ Ay,
+                   double *__restrict__ Az, double *__restrict__ U)
+{
+  const double hx = h[0], hy = h[1], hz = h[2];
+  for (int k = 0; k < n; ++k)
+    MR::dipole_pair_aligned(dx[k], dy[k], dz[k], dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k], sig[k], kmi * muj[k], hx, hy, hz, Fx[k],
+                            Fy[k], Fz[k], Ax[k], Ay[k], Az[k], U[k]);
+}
+
+__attribute__((noinline)) void general_block(int n, const double *__restrict__ dx, const double *__restrict__ dy,
+                   const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ mjx,
+                   const double *__restrict__ mjy, const double *__restrict__ mjz,
+                   const double *mi, double *__restrict__ Fx, double *__restrict__ Fy,
+                   double *__restrict__ Fz, double *__restrict__ Tix, double *__restrict__ Tiy,
+                   double *__restrict__ Tiz, double *__restrict__ Tjx, double *__restrict__ Tjy,
+                   double *__restrict__ Tjz, double *__restrict__ U)
+{
+  const double mx = mi[0], my = mi[1], mz = mi[2];
+  for (int k = 0; k < n; ++k)
+    MR::dipole_pair_general(dx[k], dy[k], dz[k], dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k], sig[k], mx, my, mz, mjx[k], mjy[k],
+                            mjz[k], Fx[k], Fy[k], Fz[k], Tix[k], Tiy[k], Tiz[k], Tjx[k], Tjy[k],
+                            Tjz[k], U[k]);
+}
+
+}  // namespace
 
 // All pairs of the list, each once, into acc_. h: the common direction of the
 // moments (the reduced kernel, torques as h x sum of A), or NULL (general kernel).
 void PairMRDipole::evaluate(const double *h)
 {
-  pack_atoms();
+  pack_atoms(h);
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton = 1;  // the list holds each pair once (see init_style)
-  double *dx = col(0), *dy = col(1), *dz = col(2), *rsq = col(3), *sig = col(4);
-  double *mx = col(5), *my = col(6), *mz = col(7);
-  double *Fx = col(8), *Fy = col(9), *Fz = col(10), *Tix = col(11), *Tiy = col(12);
-  double *Tiz = col(13), *U = col(17);
+  const double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ);
+  const double *sig = col(C_SIG), *mx = col(C_MX), *my = col(C_MY), *mz = col(C_MZ);
+  double *Fx = col(C_FX), *Fy = col(C_FY), *Fz = col(C_FZ), *Tix = col(C_TIX);
+  double *Tiy = col(C_TIY), *Tiz = col(C_TIZ), *U = col(C_U);
   // aligned: T_i = T_j (= h x A), one set of columns serves both
-  double *Tjx = h ? Tix : col(14), *Tjy = h ? Tiy : col(15), *Tjz = h ? Tiz : col(16);
+  double *Tjx = h ? Tix : col(C_TJX), *Tjy = h ? Tiy : col(C_TJY), *Tjz = h ? Tiz : col(C_TJZ);
   const int *bj = &bj_[0];
   double *acc = &acc_[0];
 
@@ -355,15 +397,14 @@ void PairMRDipole::evaluate(const double *h)
     const int i = list->ilist[ii];
     const double *mi = &ms_[4 * i];
     if (mi[3] == 0.0) continue;
-    const int n = gather(i, h);
+    const int n = h ? gather<true>(i) : gather<false>(i);
     if (n == 0) continue;
     if (h)
-      MR::dipole_pair_aligned_batch(n, dx, dy, dz, rsq, sig, mx,
-                                    mi[0] * h[0] + mi[1] * h[1] + mi[2] * h[2], h, Fx, Fy, Fz,
-                                    Tix, Tiy, Tiz, U);
+      aligned_block(n, dx, dy, dz, sig, mx, MR::MU0_OVER_4PI * mh_[i], h, Fx, Fy, Fz, Tix,
+                    Tiy, Tiz, U);
     else
-      MR::dipole_pair_batch(n, dx, dy, dz, rsq, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz,
-                            Tjx, Tjy, Tjz, U);
+      general_block(n, dx, dy, dz, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy,
+                    Tjz, U);
     double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int k = 0; k < n; ++k) {
       double *aj = acc + 6 * bj[k];
@@ -371,11 +412,12 @@ void PairMRDipole::evaluate(const double *h)
       ai[3] += Tix[k], ai[4] += Tiy[k], ai[5] += Tiz[k];
       aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
       aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
-      if (evflag)
-        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
-                     dz[k]);
     }
     for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
+    if (evflag)
+      for (int k = 0; k < n; ++k)
+        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+                     dz[k]);
   }
   if (!h) return;
   for (int i = 0; i < nall; ++i) {

@@ -51,8 +51,10 @@ class PairMRDipole : public Pair {
   std::vector<class FixMRMagnetize *> fix_magnetize_;
 
   // inner-loop work space: packed atoms, one batch of partners (columns)
-  enum { NBATCH = 18 };
-  std::vector<double> xs_, ms_, batch_;
+  // batch columns: gathered partner data, then the kernel's results
+  enum { C_DX, C_DY, C_DZ, C_SIG, C_MX, C_MY, C_MZ, C_FX, C_FY, C_FZ, C_TIX, C_TIY, C_TIZ,
+         C_TJX, C_TJY, C_TJZ, C_U, NBATCH };
+  std::vector<double> xs_, ms_, mh_, batch_;
   std::vector<int> bj_;
   int stride_;
   bool own_newton_;  // newton off: our list is newton on, ghosts reverse-communicated
@@ -65,8 +67,8 @@ class PairMRDipole : public Pair {
   void add_external_torque();
   bool aligned_direction(double *h) const;
   bool evaluation_due() const;
-  void pack_atoms();
-  int gather(int i, const double *h);
+  void pack_atoms(const double *h);
+  template <bool ALIGNED> int gather(int i);
   void evaluate(const double *h);
 };
 

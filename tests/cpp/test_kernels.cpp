@@ -619,6 +619,81 @@ TEST(Dipole, GuardInsideContact)
   }
 }
 
+// The pair style's inner-loop evaluators (dipole_pair_general, dipole_pair_aligned)
+// against the long-double closed forms, outside contact, and against
+// dipole_pair with the guard inside contact.
+TEST(Dipole, InnerLoopGeneralAgainstClosedForms)
+{
+  const double sig = 4e-6;  // R_i + R_j; configs() keep r >= sig
+  for (const Config &c : configs(200, 77)) {
+    double F[3], Ti[3], Tj[3], U;
+    MR::dipole_pair_general(c.del[0], c.del[1], c.del[2], c.rsq, sig, c.mi[0], c.mi[1],
+                            c.mi[2], c.mj[0], c.mj[1], c.mj[2], F[0], F[1], F[2], Ti[0],
+                            Ti[1], Ti[2], Tj[0], Tj[1], Tj[2], U);
+    const Ref ref = reference(c.del, c.mi, c.mj);
+    LD Tir[3], Tjr[3];
+    cross_ld(c.mi, ref.Bi, Tir);
+    cross_ld(c.mj, ref.Bj, Tjr);
+    EXPECT_LT(vec_rel(F, ref.F), 1e-12);
+    EXPECT_LT(vec_rel(Ti, Tir), 1e-12);
+    EXPECT_LT(vec_rel(Tj, Tjr), 1e-12);
+    EXPECT_LT(std::fabs(U - ref.U) / std::fabs(ref.U), 1e-12);
+  }
+}
+
+TEST(Dipole, InnerLoopAlignedAgainstClosedForms)
+{
+  const double sig = 4e-6;
+  std::mt19937_64 g(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const Config &c : configs(200, 78)) {
+    double h[3];
+    random_unit(g, h);
+    // moments along +-h, one of them possibly antiparallel
+    const double mui = 4.26e-11 * (0.2 + u(g)), muj = 4.26e-11 * (u(g) - 0.3);
+    const double mi[3] = {mui * h[0], mui * h[1], mui * h[2]};
+    const double mj[3] = {muj * h[0], muj * h[1], muj * h[2]};
+    double F[3], A[3], U;
+    MR::dipole_pair_aligned(c.del[0], c.del[1], c.del[2], c.rsq, sig, 1e-7 * mui * muj, h[0],
+                            h[1], h[2], F[0], F[1], F[2], A[0], A[1], A[2], U);
+    const Ref ref = reference(c.del, mi, mj);
+    double Ti[3], Tj[3];
+    MR::cross3(h, A, Ti);  // T_i = T_j = h x A
+    for (int k = 0; k < 3; ++k) Tj[k] = Ti[k];
+    LD Tir[3], Tjr[3];
+    cross_ld(mi, ref.Bi, Tir);
+    cross_ld(mj, ref.Bj, Tjr);
+    EXPECT_LT(vec_rel(F, ref.F), 1e-12);
+    EXPECT_LT(vec_rel(Ti, Tir), 1e-12);
+    EXPECT_LT(vec_rel(Tj, Tjr), 1e-12);
+    EXPECT_LT(std::fabs(U - ref.U) / std::fabs(ref.U), 1e-12);
+  }
+}
+
+TEST(Dipole, InnerLoopGuardMatchesDipolePair)
+{
+  const double sig = 4e-6;
+  for (const Config &c : configs(50, 79)) {
+    for (double s : {1.0, 0.9, 0.3, 1e-3}) {  // r = s * sig: at and inside contact
+      const double r = std::sqrt(c.rsq);
+      const double d[3] = {c.del[0] / r * sig * s, c.del[1] / r * sig * s, c.del[2] / r * sig * s};
+      const double rsq = MR::dot3(d, d);
+      MR::DipolePairResult p;
+      MR::dipole_pair(d, rsq, c.mi, c.mj, sig, p);
+      double F[3], Ti[3], Tj[3], U, Tip[3], Tjp[3];
+      MR::dipole_pair_general(d[0], d[1], d[2], rsq, sig, c.mi[0], c.mi[1], c.mi[2], c.mj[0],
+                              c.mj[1], c.mj[2], F[0], F[1], F[2], Ti[0], Ti[1], Ti[2], Tj[0],
+                              Tj[1], Tj[2], U);
+      MR::cross3(c.mi, p.Bi, Tip);
+      MR::cross3(c.mj, p.Bj, Tjp);
+      EXPECT_LT(vec_rel(F, p.F), 1e-13) << s;
+      EXPECT_LT(vec_rel(Ti, Tip), 1e-13) << s;
+      EXPECT_LT(vec_rel(Tj, Tjp), 1e-13) << s;
+      EXPECT_LT(std::fabs(U - p.U) / std::fabs(p.U), 1e-13) << s;
+    }
+  }
+}
+
 // ============================================================================
 // Faxen drag
 // ============================================================================
