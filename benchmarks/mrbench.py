@@ -31,8 +31,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "input_decks"))
 import mrcell_pack  # noqa: E402  (the decks' packing generator)
 
 ROOT = Path(__file__).resolve().parent.parent
-LIGGGHTS = os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))
-LAMMPS = os.environ.get("MR_LAMMPS", "lmp")
+
+
+def _binary(env, default):
+    # a relative path (MR_LIGGGHTS=build/liggghts-mr) must survive the runs' own cwd
+    b = os.environ.get(env, default)
+    return str(Path(b).resolve()) if os.sep in b else b
+
+
+LIGGGHTS = _binary("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))
+LAMMPS = _binary("MR_LAMMPS", "lmp")
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
 MU0 = 4e-7 * math.pi

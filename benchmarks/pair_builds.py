@@ -33,7 +33,7 @@ def main():
         name, sep, binary = b.partition("=")
         if not sep or not Path(binary).is_file():
             ap.error(f"build '{b}': expected NAME=BINARY with an existing binary")
-        builds.append((name, binary))
+        builds.append((name, str(Path(binary).resolve())))
 
     wd = Path(a.workdir)
     wd.mkdir(parents=True, exist_ok=True)

@@ -128,3 +128,36 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model):
     assert rel_err(f_noimg, fref) > 1e-3
     f_rc, *_ = direct_sum(x, mref, rad, 6.0 * (1 + 2e-9), BOX, periodic, Bext=Bext)
     assert rel_err(f_rc, fref) > 1e-6
+
+
+def test_cutoff_longer_than_the_periodic_box(binary, tmp_path):
+    """cutoff_factor 24: the 48 um cutoff of two 2 um spheres exceeds the 40 um period
+    in y, so a pair interacts through several periodic images at once (LIGGGHTS then
+    sends several layers of ghosts). Forces, torques and energy against the direct
+    sum over all images within the cutoff."""
+    periodic = (True, True, False)
+    pos, rad = _config(11, periodic)
+    n = len(pos)
+    write_data(tmp_path / "many.data", BOX, pos, rad, types=np.where(rad < 1.8e-6, 2, 1),
+               ntypes=2)
+    script = (data_header("many.data", boundary="p p f", newton="off", ntypes=2)
+              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r}\n"
+              + "pair_style mr/dipole cutoff_factor 24\npair_coeff * *\n"
+              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
+              + "thermo_modify format float %.17g\n"
+              + dump_lines() + "run 0\n")
+    run = run_lmp(script, tmp_path)
+    x, m, f, t, r = frame_arrays(read_dump(tmp_path / "dump.txt")[0][1])
+    assert np.array_equal(x, pos) and len(x) == n
+    Bext = np.tile(MU0 * H, (n, 1))
+    fref, tref, Uref, _ = direct_sum(x, m, rad, 24.0, BOX, periodic, Bext=Bext)
+    assert rel_err(f, fref) < TOL, rel_err(f, fref)
+    assert rel_err(t, tref) < TOL, rel_err(t, tref)
+    energy = thermo_blocks(run.output)[-1]["e"][0]
+    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
+    # the case is real: pairs farther apart than the y period take part, and a sum
+    # that kept only the nearest image of each pair would differ
+    I, J, d = pair_list(x, rad, 24.0, BOX, periodic)
+    assert np.sum(np.linalg.norm(d, axis=1) > L[1]) > 1000
+    nearest = np.abs(d[:, 1]) <= L[1] / 2
+    assert not np.all(nearest)
