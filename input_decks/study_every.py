@@ -48,7 +48,11 @@ def run_case(out, k, seed, a):
 
 
 def case_result(out, k, seed):
-    d = out / case_name(k, seed)
+    return folder_result(out / case_name(k, seed))
+
+
+def folder_result(d):
+    """Steady stress, wall and loop time of the one-run sweep folder d (None: not run)."""
     runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
     if not runs:
         return None
