@@ -50,7 +50,7 @@ FLOW_PAPER = ["-n", "8", "--fields", "on,off", "--var=t_run=50e-6"]
 
 
 def binary():
-    return os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))
+    return str(Path(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))).resolve())
 
 
 def command(deck, variables, np_=1):

@@ -452,6 +452,8 @@ def parse(argv=None):
         args.vars[k] = v
     if args.jobs < 1 or args.np < 1:
         ap.error("--jobs and --np must be >= 1")
+    if os.sep in args.binary:   # each run starts in its own folder
+        args.binary = str(Path(args.binary).resolve())
     return args
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-BINARY = Path(os.environ.get("MR_LIGGGHTS", ROOT / "build" / "liggghts-mr"))
+BINARY = Path(os.environ.get("MR_LIGGGHTS", ROOT / "build" / "liggghts-mr")).resolve()
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
 

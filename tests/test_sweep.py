@@ -178,3 +178,11 @@ def test_diagnose_reads_warnings_without_error(tmp_path):
     assert d["rayleigh_pct"] == 31.25 and d["hertz_pct"] == 4.0
     assert d["error"] == "" and d["hint"] == ""
     assert "31 % of the Rayleigh time" in sweep.diagnosis_text(d)
+
+
+def test_relative_binary_is_made_absolute(tmp_path, monkeypatch):
+    """Each run starts in its own folder: a relative --binary must not break it."""
+    monkeypatch.chdir(tmp_path)
+    a = sweep.parse(["--out", "s", "--binary", "build/liggghts-mr"])
+    assert a.binary == str(tmp_path / "build" / "liggghts-mr")
+    assert sweep.parse(["--out", "s", "--binary", "liggghts"]).binary == "liggghts"   # on PATH
