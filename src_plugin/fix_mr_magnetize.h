@@ -54,12 +54,15 @@ class FixMRMagnetize : public Fix {
   double relax_;
   int solver_;
   int depth_;                    // Anderson: number of previous sweeps mixed
+  int every_;                    // mode local: solve every this many steps
 
   MR::ScalarArg Harg_[3];
   double H_[3];     // field this step
   double Hlast_[3]; // field the moments were last computed for
   bool have_moments_;
   bigint moments_step_;
+  double Hsolved_[3];  // mode local: field of the last solve
+  bool list_stale_;    // mode local: reneighbored since the local list was built
 
   class FixPropertyAtom *fix_moment_;
   class NeighList *list_;

@@ -171,3 +171,34 @@ def test_anderson_needs_fewer_sweeps_than_jacobi(binary, tmp_path):
         run, th, *_ = _run(tmp_path / solver, "box28", (0.0, 3000.0, 7958.0), opts)
         sweeps[solver] = _check_converged(run, th, 1e-10, 1000) and th["mag[1]"][0]
     assert sweeps["anderson"] < 0.5 * sweeps["jacobi"], sweeps
+
+
+def test_every_k_solves_on_multiples_of_k_and_on_field_changes(binary, tmp_path):
+    """mode local `every 7`: the particles move under their dipole forces, so every solve
+    changes the moments; the solve (f_mag[1] > 0 sweeps) runs at the start of the run,
+    on multiples of 7 and when the field changes (a v_name switch at step 10), and the
+    moments are held bit for bit in between."""
+    pos, rad = _box28()
+    write_data(tmp_path / "atoms.data", BOX28, pos, rad)
+    script = (data_header("atoms.data", boundary="p f f")
+              + "variable hz equal 7958.0-1000.0*(step>=10)\n"
+              + "fix mag all mr/magnetize field 2000.0 0.0 v_hz mode local model linear 1.0 "
+                "tolerance 1e-12 max_iter 200 relax 0.7 every 7\n"
+              + "pair_style mr/dipole\npair_coeff * *\nfix nve all nve/sphere\n"
+              + "timestep 2e-10\n"
+              + "thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\nthermo 1\n"
+              + "thermo_modify format float %.17g\n"
+              + dump_lines() + "run 30\n")
+    run = run_lmp(script, tmp_path)
+    th = thermo_blocks(run.output)[-1]
+    steps = [int(s) for s in th["Step"]]
+    sweeps = dict(zip(steps, th["mag[1]"]))
+    solves = sorted(s for s in steps if sweeps[s] > 0)
+    assert solves == [0, 7, 10, 14, 21, 28], solves
+    assert all(th["mag[6]"] == 0)
+    frames = {s: frame_arrays(fr)[1] for s, fr in read_dump(tmp_path / "dump.txt")}
+    for s in range(1, 31):
+        if s in solves:
+            assert not np.array_equal(frames[s], frames[s - 1]), s
+        else:
+            assert np.array_equal(frames[s], frames[s - 1]), s
