@@ -387,12 +387,9 @@ def test_local_mode_touching_chain_high_chi(binary, tmp_path):
 
 
 # ---------------------------------------------------------------- too large dt
-def test_too_large_dt_warns_and_stops(binary, tmp_path):
-    """dt = 2.4 Rayleigh times: LIGGGHTS' fix check/timestep/gran prints its
-    Rayleigh and Hertz warnings; the collision then explodes and the run stops
-    with an ERROR (lost atoms) instead of running on with garbage."""
-    dt = 5e-9
-    assert dt > 2 * RAYLEIGH
+def fast_collision(dt, check):
+    """Two spheres 0.6 um apart closing at 10 m/s in the paper's field, with a
+    time-step check fix `check`, 400 steps of dt."""
     s = header((-10e-6, 10e-6, -10e-6, 10e-6, -10e-6, 10e-6), boundary="f f f")
     s += HYBRID.format(popts="")
     s += ("create_atoms 1 single 0 0 -2.3e-6 units box\ncreate_atoms 1 single 0 0 2.3e-6 units box\n"
@@ -400,9 +397,19 @@ def test_too_large_dt_warns_and_stops(binary, tmp_path):
           "velocity all set 0 0 0 units box\n"
           "set atom 1 vz 5.0\nset atom 2 vz -5.0\n"
           f"fix mag all mr/magnetize field 0 0 {H_PAPER!r}\nfix integ all nve/sphere\n"
-          f"fix ts all check/timestep/gran 1 0.2 0.2\n"
+          f"{check}\n"
           f"timestep {dt!r}\nthermo_style custom step atoms ke\nthermo_modify lost error norm no\n"
           "thermo 1\nrun 400\n")
+    return s
+
+
+def test_too_large_dt_warns_and_stops(binary, tmp_path):
+    """dt = 2.4 Rayleigh times: LIGGGHTS' fix check/timestep/gran prints its
+    Rayleigh and Hertz warnings; the collision then explodes and the run stops
+    with an ERROR (lost atoms) instead of running on with garbage."""
+    dt = 5e-9
+    assert dt > 2 * RAYLEIGH
+    s = fast_collision(dt, "fix ts all check/timestep/gran 1 0.2 0.2")
     run = run_lmp(s, tmp_path, check=False, timeout=120)
     out = run.output
     assert re.search(r"WARNING: time-step is [0-9.]+ % of rayleigh time", out), out[-3000:]
@@ -429,16 +436,7 @@ def test_too_large_dt_stops_with_a_clear_error(binary, tmp_path):
     of the Hertz time): the run stops at the first check with an ERROR naming the
     fraction of the Rayleigh time, before any atom is lost or energy is injected."""
     dt = 5e-9
-    s = header((-10e-6, 10e-6, -10e-6, 10e-6, -10e-6, 10e-6), boundary="f f f")
-    s += HYBRID.format(popts="")
-    s += ("create_atoms 1 single 0 0 -2.3e-6 units box\ncreate_atoms 1 single 0 0 2.3e-6 units box\n"
-          f"set group all diameter {2 * R!r} density {RHO!r}\n"
-          "velocity all set 0 0 0 units box\n"
-          "set atom 1 vz 5.0\nset atom 2 vz -5.0\n"
-          f"fix mag all mr/magnetize field 0 0 {H_PAPER!r}\nfix integ all nve/sphere\n"
-          "fix tsstop all check/timestep/gran 5 1.0 0.5 warn no error yes\n"
-          f"timestep {dt!r}\nthermo_style custom step atoms ke\nthermo_modify lost error norm no\n"
-          "thermo 1\nrun 400\n")
+    s = fast_collision(dt, "fix tsstop all check/timestep/gran 5 1.0 0.5 warn no error yes")
     run = run_lmp(s, tmp_path, check=False, timeout=120)
     out = run.output
     assert run.returncode != 0

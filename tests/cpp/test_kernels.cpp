@@ -622,6 +622,20 @@ TEST(Dipole, GuardInsideContact)
 // The pair style's inner-loop evaluators (dipole_pair_general, dipole_pair_aligned)
 // against the long-double closed forms, outside contact, and against
 // dipole_pair with the guard inside contact.
+// F, T_i, T_j and U of one pair against the closed forms, relative 1e-12.
+void expect_pair_matches_reference(const double *F, const double *Ti, const double *Tj, double U,
+                                   const double *del, const double *mi, const double *mj)
+{
+  const Ref ref = reference(del, mi, mj);
+  LD Tir[3], Tjr[3];
+  cross_ld(mi, ref.Bi, Tir);
+  cross_ld(mj, ref.Bj, Tjr);
+  EXPECT_LT(vec_rel(F, ref.F), 1e-12);
+  EXPECT_LT(vec_rel(Ti, Tir), 1e-12);
+  EXPECT_LT(vec_rel(Tj, Tjr), 1e-12);
+  EXPECT_LT(std::fabs(U - ref.U) / std::fabs(ref.U), 1e-12);
+}
+
 TEST(Dipole, InnerLoopGeneralAgainstClosedForms)
 {
   const double sig = 4e-6;  // R_i + R_j; configs() keep r >= sig
@@ -630,14 +644,7 @@ TEST(Dipole, InnerLoopGeneralAgainstClosedForms)
     MR::dipole_pair_general(c.del[0], c.del[1], c.del[2], c.rsq, sig, c.mi[0], c.mi[1],
                             c.mi[2], c.mj[0], c.mj[1], c.mj[2], F[0], F[1], F[2], Ti[0],
                             Ti[1], Ti[2], Tj[0], Tj[1], Tj[2], U);
-    const Ref ref = reference(c.del, c.mi, c.mj);
-    LD Tir[3], Tjr[3];
-    cross_ld(c.mi, ref.Bi, Tir);
-    cross_ld(c.mj, ref.Bj, Tjr);
-    EXPECT_LT(vec_rel(F, ref.F), 1e-12);
-    EXPECT_LT(vec_rel(Ti, Tir), 1e-12);
-    EXPECT_LT(vec_rel(Tj, Tjr), 1e-12);
-    EXPECT_LT(std::fabs(U - ref.U) / std::fabs(ref.U), 1e-12);
+    expect_pair_matches_reference(F, Ti, Tj, U, c.del, c.mi, c.mj);
   }
 }
 
@@ -656,17 +663,9 @@ TEST(Dipole, InnerLoopAlignedAgainstClosedForms)
     double F[3], A[3], U;
     MR::dipole_pair_aligned(c.del[0], c.del[1], c.del[2], c.rsq, sig, 1e-7 * mui * muj, h[0],
                             h[1], h[2], F[0], F[1], F[2], A[0], A[1], A[2], U);
-    const Ref ref = reference(c.del, mi, mj);
-    double Ti[3], Tj[3];
-    MR::cross3(h, A, Ti);  // T_i = T_j = h x A
-    for (int k = 0; k < 3; ++k) Tj[k] = Ti[k];
-    LD Tir[3], Tjr[3];
-    cross_ld(mi, ref.Bi, Tir);
-    cross_ld(mj, ref.Bj, Tjr);
-    EXPECT_LT(vec_rel(F, ref.F), 1e-12);
-    EXPECT_LT(vec_rel(Ti, Tir), 1e-12);
-    EXPECT_LT(vec_rel(Tj, Tjr), 1e-12);
-    EXPECT_LT(std::fabs(U - ref.U) / std::fabs(ref.U), 1e-12);
+    double T[3];
+    MR::cross3(h, A, T);  // T_i = T_j = h x A
+    expect_pair_matches_reference(F, T, T, U, c.del, mi, mj);
   }
 }
 
