@@ -165,14 +165,23 @@ void FixMRFaxen::post_force(int)
   const double dt = update->dt;
 
   double sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  // coefficients of the last (R, m): recomputed only when they change (equal spheres)
+  double Rc = -1.0, mc = -1.0, gt = 0.0, gr = 0.0, pt = 0.0, pr = 0.0;
   for (int i = 0; i < nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     const double R = radius[i], m = rmass[i];
+    if (R != Rc || m != mc) {
+      Rc = R, mc = m;
+      const double I = 0.4 * m * R * R;
+      gt = MR::stokes_drag_coeff(eta, R);
+      gr = MR::rotational_drag_coeff(eta, R);
+      pt = explicit_ ? 0.0 : MR::etd_phi(gt * dt / m);
+      pr = explicit_ ? 0.0 : MR::etd_phi(gr * dt / I);
+    }
     double vf[3], F[3], T[3];
     c.velocity(x[i][2], vf);
-    MR::faxen_drag(m, MR::stokes_drag_coeff(eta, R), v[i], vf, f[i], dt, explicit_, F);
-    MR::faxen_drag(0.4 * m * R * R, MR::rotational_drag_coeff(eta, R), omega[i], wf, torque[i],
-                   dt, explicit_, T);
+    MR::faxen_drag_phi(pt, gt, v[i], vf, f[i], F);
+    MR::faxen_drag_phi(pr, gr, omega[i], wf, torque[i], T);
     for (int k = 0; k < 3; ++k) {
       f[i][k] += F[k];
       torque[i][k] += T[k];

@@ -50,15 +50,22 @@ inline double etd_phi(double h)
 // F = phi(h) [gamma (vf - v) + Fo] - Fo, h = gamma dt / m, with which a
 // velocity-Verlet step relaxes v towards the terminal value vf + Fo / gamma by
 // exactly exp(-h), for any h.
-inline void faxen_drag(double m, double gamma, const double *v, const double *vf,
-                       const double *Fo, double dt, bool explicit_scheme, double *F)
+// The same with phi = etd_phi(gamma dt / m) given (phi = 0 selects the explicit
+// scheme): a loop over equal particles computes phi once.
+inline void faxen_drag_phi(double phi, double gamma, const double *v, const double *vf,
+                           const double *Fo, double *F)
 {
-  if (explicit_scheme) {
+  if (phi == 0.0) {
     for (int k = 0; k < 3; ++k) F[k] = gamma * (vf[k] - v[k]);
     return;
   }
-  const double phi = etd_phi(gamma * dt / m);
   for (int k = 0; k < 3; ++k) F[k] = phi * (gamma * (vf[k] - v[k]) + Fo[k]) - Fo[k];
+}
+
+inline void faxen_drag(double m, double gamma, const double *v, const double *vf,
+                       const double *Fo, double dt, bool explicit_scheme, double *F)
+{
+  faxen_drag_phi(explicit_scheme ? 0.0 : etd_phi(gamma * dt / m), gamma, v, vf, Fo, F);
 }
 
 }  // namespace MR

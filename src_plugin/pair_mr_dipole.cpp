@@ -29,7 +29,7 @@ const char *const STYLE = "Pair mr/dipole";
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
     : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), last_eval_(-1), saved_eng_(0.0),
-      fix_moment_(0), stride_(0), own_newton_(false), comm_eatom_(false), comm_vatom_(false)
+      fix_moment_(0), stride_(0), own_newton_(false), aligned_(false), comm_eatom_(false), comm_vatom_(false)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -225,7 +225,8 @@ void PairMRDipole::compute(int eflag, int vflag)
     for (int k = 0; k < 6; ++k) vir0[k] = virial[k];
 
     double h[3];
-    evaluate(aligned_direction(h) ? h : 0);
+    aligned_ = aligned_direction(h);
+    evaluate(aligned_ ? h : 0);
     if (own_newton_) comm->reverse_comm_pair(this);
 
     last_eval_ = update->ntimestep;
@@ -249,7 +250,8 @@ void PairMRDipole::compute(int eflag, int vflag)
     if (torque_) torque[i][0] += a[3], torque[i][1] += a[4], torque[i][2] += a[5];
   }
 
-  if (torque_) add_external_torque();
+  // moments along their own fix's applied field (mode external): m x B_ext = 0
+  if (torque_ && !aligned_) add_external_torque();
   if (vflag_fdotr) virial_fdotr_compute();
 }
 

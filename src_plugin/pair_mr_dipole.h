@@ -58,6 +58,7 @@ class PairMRDipole : public Pair {
   std::vector<int> bj_;
   int stride_;
   bool own_newton_;  // newton off: our list is newton on, ghosts reverse-communicated
+  bool aligned_;     // at the last evaluation all moments lay along their fields' direction
   bool comm_eatom_, comm_vatom_;  // per-atom energy/virial tallied (and communicated) now
   double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
