@@ -361,3 +361,26 @@ def test_all_values_as_variables(binary, tmp_path):
     eta_h, vf_h, wf_h = flow(T / 2)
     frozen = vf_h * -np.expm1(-t[-1] * 6 * PI * eta_h * R / m)
     assert rel(V[-1], frozen) > 0.1
+
+
+def test_mixed_sizes_and_densities_each_follow_their_own_relaxation(binary, tmp_path):
+    """Spheres of three radii and two densities, interleaved in atom order (the fix
+    reuses drag coefficients and exponential factors while R and m repeat, so every
+    change must be caught): under gravity from rest each follows its own
+    v(t) = v_T (1 - exp(-t / tau)), v_T = m g / (6 pi eta R), tau = m / (6 pi eta R),
+    checked at t = 3 us, where t / tau runs from 0.4 to 7."""
+    eta, g, dt, n = 1e-3, 9.81, 1e-8, 300
+    specs = [(2e-6, 7500.0), (1e-6, 7500.0), (2e-6, 7500.0), (1.5e-6, 2000.0), (1.5e-6, 7500.0),
+             (1e-6, 2000.0)]
+    atoms = [sphere(0.0, R=R, rho=rho, x=-15e-6 + 6e-6 * k) for k, (R, rho) in enumerate(specs)]
+    run_lmp(script(atoms, eta, (0, 0, 0), (0, 0, 0), dt, n, dump_every=n,
+                   before="fix push all gravity 9.81 vector 0 0 -1"), tmp_path)
+    _, f = read_dump(tmp_path / "dump.txt")[-1]
+    order = np.argsort(f["id"])
+    for k, (R, rho) in enumerate(specs):
+        m = rho * 4.0 / 3.0 * PI * R ** 3
+        gamma = 6 * PI * eta * R
+        vT = -m * g / gamma
+        vz = f["vz"][order[k]]
+        # O(h^2) of the velocity-Verlet half steps: 1.5e-6 at h = dt / tau = 6e-3
+        assert abs(vz - vT * -math.expm1(-n * dt * gamma / m)) < 1e-5 * abs(vT), (k, R, rho, vz)
