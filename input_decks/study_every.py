@@ -63,7 +63,7 @@ def folder_result(d):
         # A run whose LIGGGHTS finished all its steps ("=== done: N steps" printed after
         # `run`) but failed afterwards is kept and flagged: this happened when the deck
         # file was edited while the run was reading it (the lines after `run` changed).
-        log = (r / "log.liggghts").read_text() if (r / "log.liggghts").exists() else ""
+        log = (r / "log.liggghts").read_text(errors="replace") if (r / "log.liggghts").exists() else ""
         if (r / "failed").exists() and any(ln.startswith("=== done: ") for ln in log.splitlines()):
             marker, note = r / "failed", "all steps done, failed after the run"
         else:
@@ -82,10 +82,10 @@ def folder_result(d):
     res["note"] = note
     res["wall_s"] = json.loads(marker.read_text()).get("wall_s", float("nan"))
     m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps",
-                  (r / "log.liggghts").read_text())
+                  (r / "log.liggghts").read_text(errors="replace"))
     res["loop_s"] = float(m.group(1)) if m else float("nan")
     res["steps"] = int(m.group(3)) if m else 0
-    res["every_line"] = next((ln for ln in (r / "log.liggghts").read_text().splitlines()
+    res["every_line"] = next((ln for ln in (r / "log.liggghts").read_text(errors="replace").splitlines()
                               if ln.startswith("pair_style") and "every" in ln
                               and "$" not in ln), "")
     return res

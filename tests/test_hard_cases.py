@@ -460,7 +460,7 @@ def test_stopping_check_stays_silent_in_the_paper_cell(binary, tmp_path):
                         "-var", "nout", "100", "-var", "mrdir", str(deck)],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:]
-    log = (tmp_path / "log.liggghts").read_text()
+    log = (tmp_path / "log.liggghts").read_text(errors="replace")
     assert re.search(r"^fix\s+tsstop all check/timestep/gran 100 1.0 0.5 warn no error yes",
                      log, re.M), "the deck no longer carries the stopping check"
     assert not re.search(r"^ERROR", log, re.M)

@@ -163,7 +163,7 @@ def test_sweep_surfaces_the_time_step_error(binary, tmp_path):
     assert marker["returncode"] != 0 and 200 < marker["rayleigh_pct"] < 300
     assert "reduce -var dt" in marker["hint"]
     # stopped at the first check (step 100), long before the particles could leave the box
-    log = (run / "log.liggghts").read_text()
+    log = (run / "log.liggghts").read_text(errors="replace")   # LIGGGHTS may print junk after an ERROR
     assert "Lost atoms" not in log and "Atom types must start" not in log
     assert read_csv(out / "sweep.csv")[0]["status"] == "failed"
 
