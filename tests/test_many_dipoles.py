@@ -71,6 +71,16 @@ def _check_cutoff_cases(pos, rad, f, periodic):
         assert (i, j) == (0, 1), (i, j)   # the deliberate pair exactly at rc
 
 
+def _check_against_direct_sum(run, x, m, f, t, rad, cutoff_factor, periodic, Bext):
+    """Forces, torques and pair energy of the run against the direct sum; returns its forces."""
+    fref, tref, Uref, _ = direct_sum(x, m, rad, cutoff_factor, BOX, periodic, Bext=Bext)
+    assert rel_err(f, fref) < TOL, rel_err(f, fref)
+    assert rel_err(t, tref) < TOL, rel_err(t, tref)
+    energy = thermo_blocks(run.output)[-1]["e"][0]
+    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
+    return fref
+
+
 @pytest.mark.parametrize("boundary,newton,model", [
     ("p f f", "off", "three_domain"),
     ("p p f", "on", "linear"),
@@ -114,11 +124,7 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model):
     assert rel_err(m, mref) < 1e-14
 
     Bext = np.tile(MU0 * H, (n, 1))
-    fref, tref, Uref, _ = direct_sum(x, mref, rad, 6.0, BOX, periodic, Bext=Bext)
-    assert rel_err(f, fref) < TOL, rel_err(f, fref)
-    assert rel_err(t, tref) < TOL, rel_err(t, tref)
-    energy = thermo_blocks(run.output)[-1]["e"][0]
-    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
+    fref = _check_against_direct_sum(run, x, mref, f, t, rad, 6.0, periodic, Bext)
     # Newton's third law over the whole box
     assert np.max(np.abs(f.sum(axis=0))) < 1e-13 * np.max(np.abs(fref))
 
@@ -149,12 +155,7 @@ def test_cutoff_longer_than_the_periodic_box(binary, tmp_path):
     run = run_lmp(script, tmp_path)
     x, m, f, t, r = frame_arrays(read_dump(tmp_path / "dump.txt")[0][1])
     assert np.array_equal(x, pos) and len(x) == n
-    Bext = np.tile(MU0 * H, (n, 1))
-    fref, tref, Uref, _ = direct_sum(x, m, rad, 24.0, BOX, periodic, Bext=Bext)
-    assert rel_err(f, fref) < TOL, rel_err(f, fref)
-    assert rel_err(t, tref) < TOL, rel_err(t, tref)
-    energy = thermo_blocks(run.output)[-1]["e"][0]
-    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
+    _check_against_direct_sum(run, x, m, f, t, rad, 24.0, periodic, np.tile(MU0 * H, (n, 1)))
     # the case is real: pairs farther apart than the y period take part, and a sum
     # that kept only the nearest image of each pair would differ
     I, J, d = pair_list(x, rad, 24.0, BOX, periodic)
