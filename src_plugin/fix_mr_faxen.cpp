@@ -81,7 +81,8 @@ FixMRFaxen::FixMRFaxen(LAMMPS *lmp, int narg, char **arg)
   global_freq = 1;
   extvector = 1;
   restart_global = 1;
-  for (int k = 0; k < 6; ++k) total_[k] = 0.0;
+  for (int k = 0; k < 6; ++k) total_[k] = local_[k] = 0.0;
+  total_done_ = true;
 }
 
 int FixMRFaxen::setmask()
@@ -189,11 +190,18 @@ void FixMRFaxen::post_force(int)
       sum[3 + k] += T[k];
     }
   }
-  MPI_Allreduce(sum, total_, 6, MPI_DOUBLE, MPI_SUM, world);
+  // summed over ranks only when asked for (LAMMPS' fix addforce pattern: every rank
+  // calls compute_vector on the same step), not on every step
+  for (int k = 0; k < 6; ++k) local_[k] = sum[k];
+  total_done_ = false;
 }
 
 double FixMRFaxen::compute_vector(int n)
 {
+  if (!total_done_) {
+    MPI_Allreduce(local_, total_, 6, MPI_DOUBLE, MPI_SUM, world);
+    total_done_ = true;
+  }
   return (n >= 0 && n < 6) ? total_[n] : 0.0;
 }
 

@@ -32,7 +32,9 @@ class FixMRFaxen : public Fix {
   double vort_;          // 1/2 (Faxen) or 1 (the paper)
   bool explicit_;        // plain explicit drag instead of the exponential scheme
   bool viscosity_set_, couette_set_;
-  double total_[6];      // drag force and torque on the group, this step
+  double total_[6];      // drag force and torque on the group, this step (all ranks)
+  double local_[6];      // this rank's share
+  bool total_done_;      // total_ is the sum of this step's local_
 
   void flow(MR::CouetteFlow &c, double &eta);
 };
