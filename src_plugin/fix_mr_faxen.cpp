@@ -165,7 +165,7 @@ void FixMRFaxen::post_force(int)
   const int nlocal = atom->nlocal;
   const double dt = update->dt;
 
-  double sum[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int k = 0; k < 6; ++k) local_[k] = 0.0;
   // coefficients of the last (R, m): recomputed only when they change (equal spheres)
   double Rc = -1.0, mc = -1.0, gt = 0.0, gr = 0.0, pt = 0.0, pr = 0.0;
   for (int i = 0; i < nlocal; ++i) {
@@ -186,13 +186,12 @@ void FixMRFaxen::post_force(int)
     for (int k = 0; k < 3; ++k) {
       f[i][k] += F[k];
       torque[i][k] += T[k];
-      sum[k] += F[k];
-      sum[3 + k] += T[k];
+      local_[k] += F[k];
+      local_[3 + k] += T[k];
     }
   }
   // summed over ranks only when asked for (LAMMPS' fix addforce pattern: every rank
   // calls compute_vector on the same step), not on every step
-  for (int k = 0; k < 6; ++k) local_[k] = sum[k];
   total_done_ = false;
 }
 

@@ -31,8 +31,9 @@ const int RESTART_VERSION = 1;
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
-      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), depth_(5), every_(1), have_moments_(false), moments_step_(-1),
-      list_stale_(true), fix_moment_(0), list_(0), pair_(0),
+      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), depth_(5), every_(1),
+      have_moments_(false), moments_step_(-1), list_stale_(true), fix_moment_(0), list_(0),
+      pair_(0),
       have_prev_(false), target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 4 || strcmp(arg[3], "field") != 0)
@@ -119,7 +120,7 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
   size_peratom_cols = 3;
   peratom_freq = 1;
   restart_global = 1;
-  for (int k = 0; k < 3; ++k) H_[k] = Hlast_[k] = Hsolved_[k] = 0.0;
+  for (int k = 0; k < 3; ++k) H_[k] = Hlast_[k] = 0.0;
   restart_pair_[0] = restart_pair_[1] = 0.0;
 }
 
@@ -246,12 +247,12 @@ void FixMRMagnetize::update_moments(bool force)
     // `every k`: solved on multiples of k, at the start of each run and when the
     // field changes; in between the moments are held (ghosts refreshed after a
     // reneighboring, whose new indices the local list then also needs)
-    const bool field_changed = H_[0] != Hsolved_[0] || H_[1] != Hsolved_[1] ||
-                               H_[2] != Hsolved_[2];
+    const bool field_changed = H_[0] != Hlast_[0] || H_[1] != Hlast_[1] ||
+                               H_[2] != Hlast_[2];
     if (force || every_ == 1 || !have_moments_ || field_changed ||
         update->ntimestep % every_ == 0) {
       solve_local();
-      for (int k = 0; k < 3; ++k) Hsolved_[k] = H_[k];
+      for (int k = 0; k < 3; ++k) Hlast_[k] = H_[k];
     } else {
       if (neighbor->ago == 0) {
         fix_moment_->do_forward_comm();

@@ -61,7 +61,6 @@ class FixMRMagnetize : public Fix {
   double Hlast_[3]; // field the moments were last computed for
   bool have_moments_;
   bigint moments_step_;
-  double Hsolved_[3];  // mode local: field of the last solve
   bool list_stale_;    // mode local: reneighbored since the local list was built
 
   class FixPropertyAtom *fix_moment_;

@@ -29,7 +29,8 @@ const char *const STYLE = "Pair mr/dipole";
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
     : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), last_eval_(-1), saved_eng_(0.0),
-      fix_moment_(0), stride_(0), own_newton_(false), aligned_(false), comm_eatom_(false), comm_vatom_(false)
+      fix_moment_(0), stride_(0), own_newton_(false), aligned_(false), comm_eatom_(false),
+      comm_vatom_(false)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -348,32 +349,38 @@ template <bool ALIGNED> int PairMRDipole::gather(int i)
 namespace {
 
 // The kernels over one atom's gathered partners (restrict: the columns do not
-// alias, so the loops vectorize).
-__attribute__((noinline)) void aligned_block(int n, const double *__restrict__ dx, const double *__restrict__ dy,
-                   const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ muj, double kmi,
-                   const double *h, double *__restrict__ Fx, double *__restrict__ Fy,
-                   double *__restrict__ Fz, double *__restrict__ Ax, double *__restrict__ Ay,
-                   double *__restrict__ Az, double *__restrict__ U)
+// alias, so the loops vectorize; noinline: inlined into evaluate, GCC loses that).
+__attribute__((noinline)) void aligned_block(
+    int n, const double *__restrict__ dx, const double *__restrict__ dy,
+    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ muj,
+    double kmi, const double *h, double *__restrict__ Fx, double *__restrict__ Fy,
+    double *__restrict__ Fz, double *__restrict__ Ax, double *__restrict__ Ay,
+    double *__restrict__ Az, double *__restrict__ U)
 {
   const double hx = h[0], hy = h[1], hz = h[2];
-  for (int k = 0; k < n; ++k)
-    MR::dipole_pair_aligned(dx[k], dy[k], dz[k], dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k], sig[k], kmi * muj[k], hx, hy, hz, Fx[k],
+  for (int k = 0; k < n; ++k) {
+    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+    MR::dipole_pair_aligned(dx[k], dy[k], dz[k], rsq, sig[k], kmi * muj[k], hx, hy, hz, Fx[k],
                             Fy[k], Fz[k], Ax[k], Ay[k], Az[k], U[k]);
+  }
 }
 
-__attribute__((noinline)) void general_block(int n, const double *__restrict__ dx, const double *__restrict__ dy,
-                   const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ mjx,
-                   const double *__restrict__ mjy, const double *__restrict__ mjz,
-                   const double *mi, double *__restrict__ Fx, double *__restrict__ Fy,
-                   double *__restrict__ Fz, double *__restrict__ Tix, double *__restrict__ Tiy,
-                   double *__restrict__ Tiz, double *__restrict__ Tjx, double *__restrict__ Tjy,
-                   double *__restrict__ Tjz, double *__restrict__ U)
+__attribute__((noinline)) void general_block(
+    int n, const double *__restrict__ dx, const double *__restrict__ dy,
+    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ mjx,
+    const double *__restrict__ mjy, const double *__restrict__ mjz, const double *mi,
+    double *__restrict__ Fx, double *__restrict__ Fy, double *__restrict__ Fz,
+    double *__restrict__ Tix, double *__restrict__ Tiy, double *__restrict__ Tiz,
+    double *__restrict__ Tjx, double *__restrict__ Tjy, double *__restrict__ Tjz,
+    double *__restrict__ U)
 {
   const double mx = mi[0], my = mi[1], mz = mi[2];
-  for (int k = 0; k < n; ++k)
-    MR::dipole_pair_general(dx[k], dy[k], dz[k], dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k], sig[k], mx, my, mz, mjx[k], mjy[k],
-                            mjz[k], Fx[k], Fy[k], Fz[k], Tix[k], Tiy[k], Tiz[k], Tjx[k], Tjy[k],
-                            Tjz[k], U[k]);
+  for (int k = 0; k < n; ++k) {
+    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+    MR::dipole_pair_general(dx[k], dy[k], dz[k], rsq, sig[k], mx, my, mz, mjx[k], mjy[k], mjz[k],
+                            Fx[k], Fy[k], Fz[k], Tix[k], Tiy[k], Tiz[k], Tjx[k], Tjy[k], Tjz[k],
+                            U[k]);
+  }
 }
 
 }  // namespace
