@@ -14,37 +14,33 @@ being the standard errors.
 import argparse
 import re
 import sys
-from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "input_decks"))
-from study_every import folder_result  # noqa: E402
+from study_cases import folder_result, paired  # noqa: E402
 
 
-def study_points(d, ref):
-    runs = defaultdict(dict)
+def study_points(d, ref, skip=()):
+    R = {}
     for p in sorted(Path(d).iterdir()):
         m = re.fullmatch(r"(.+)_s(\d+)", p.name)
         if m and p.is_dir():
             r = folder_result(p)
             if r is not None:
-                runs[m.group(1)][int(m.group(2))] = r
-    if ref not in runs:
+                R[(m.group(1), int(m.group(2)))] = r
+    ref_seeds = {s for (c, s) in R if c == ref}
+    if not ref_seeds:
         raise SystemExit(f"{d}: no finished runs of the reference case {ref!r}")
     pts = []
-    for case, by_seed in runs.items():
-        if case == ref:
-            continue
-        seeds = sorted(set(by_seed) & set(runs[ref]))
+    for case in sorted({c for (c, _) in R} - {ref} - set(skip)):
+        seeds = sorted({s for (c, s) in R if c == case} & ref_seeds)
         if len(seeds) < 2:
             continue
-        m_ref = sum(runs[ref][s]["tau"] for s in seeds) / len(seeds)
-        d_rel = [(by_seed[s]["tau"] - runs[ref][s]["tau"]) / m_ref for s in seeds]
-        mu = sum(d_rel) / len(d_rel)
-        se = (sum((x - mu) ** 2 for x in d_rel) / (len(d_rel) - 1) / len(d_rel)) ** 0.5
-        sp = sum(runs[ref][s]["loop_s"] / by_seed[s]["loop_s"] for s in seeds) / len(seeds)
-        pts.append(dict(case=case, rel=mu, se=se, speedup=sp, n=len(seeds)))
+        m_ref = sum(R[(ref, s)]["tau"] for s in seeds) / len(seeds)
+        mu, se = paired(R, case, ref, seeds)
+        sp = sum(R[(ref, s)]["loop_s"] / R[(case, s)]["loop_s"] for s in seeds) / len(seeds)
+        pts.append(dict(case=case, rel=mu / m_ref, se=se / m_ref, speedup=sp, n=len(seeds)))
     return pts
 
 
@@ -53,6 +49,8 @@ def main():
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("studies", nargs="+", metavar="DIR:REF[:LABEL]")
     ap.add_argument("--out", default=None, help="PNG to write (default: none)")
+    ap.add_argument("--skip", action="append", default=[], metavar="CASE",
+                    help="leave out the case(s) of this name (another study in the same folder)")
     a = ap.parse_args()
     allpts = []
     print("| study | case | seeds | stress vs reference | speed-up vs reference |")
@@ -63,7 +61,7 @@ def main():
             ap.error(f"{spec!r}: expected DIR:REF[:LABEL]")
         d, ref = parts[0], parts[1]
         label = f"{parts[2] if len(parts) == 3 else Path(d).name} (ref {ref})"
-        pts = study_points(d, ref)
+        pts = study_points(d, ref, a.skip)
         for p in sorted(pts, key=lambda q: -q["speedup"]):
             print(f"| {label} | {p['case']} | {p['n']} | "
                   f"{100 * p['rel']:+.1f} ± {100 * p['se']:.1f} % | {p['speedup']:.2f} |")

@@ -16,8 +16,10 @@ relative to the reference.
   study_cases.py ... --table        # only print the table
 """
 import argparse
+import json
 import math
 import os
+import re
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -25,7 +27,47 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from study_every import folder_result  # noqa: E402
+import sweep  # noqa: E402
+
+
+def folder_result(d):
+    """Steady stress, wall and loop time of the one-run sweep folder d (None: not run)."""
+    runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
+    if not runs:
+        return None
+    r = runs[0]
+    note = ""
+    marker = r / "done"
+    if not marker.exists():
+        # A run whose LIGGGHTS finished all its steps ("=== done: N steps" printed after
+        # `run`) but failed afterwards is kept and flagged: this happened when the deck
+        # file was edited while the run was reading it (the lines after `run` changed).
+        log = (r / "log.liggghts").read_text(errors="replace") if (r / "log.liggghts").exists() else ""
+        if (r / "failed").exists() and any(ln.startswith("=== done: ") for ln in log.splitlines()):
+            marker, note = r / "failed", "all steps done, failed after the run"
+        else:
+            return None
+    res = sweep.steady_stress(r / "stress.txt")
+    try:        # mrpost's estimate (MSER-5 + Flyvbjerg-Petersen blocking), beside
+        sys.path.insert(0, str(HERE.parent / "postprocess"))
+        from mrpost import io as mio, stats as mstats
+        tab = mio.read_ave_time(str(r / "stress.txt"))
+        st = mstats.steady_state(tab["tau_up"], t=tab["time"])
+        res["mp_tau"], res["mp_err"], res["mp_conv"] = st.mean, st.err, st.converged
+    except Exception as e:  # noqa: BLE001
+        print("mrpost:", e, file=sys.stderr)
+        res["mp_tau"] = res["mp_err"] = float("nan")
+        res["mp_conv"] = False
+    res["note"] = note
+    res["wall_s"] = json.loads(marker.read_text()).get("wall_s", float("nan"))
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps",
+                  (r / "log.liggghts").read_text(errors="replace"))
+    res["loop_s"] = float(m.group(1)) if m else float("nan")
+    res["steps"] = int(m.group(3)) if m else 0
+    res["every_line"] = next((ln for ln in (r / "log.liggghts").read_text(errors="replace").splitlines()
+                              if ln.startswith("pair_style") and "every" in ln
+                              and "$" not in ln), "")
+    return res
 
 
 def run_case(out, name, seed, case_vars, a):

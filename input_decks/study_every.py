@@ -14,18 +14,17 @@ wall_s, and LIGGGHTS' "Loop time") and the speed-up over k = 1 on the same seed.
   study_every.py --out /tmp/study/every --table        # only print the table
 """
 import argparse
-import json
 import math
 import os
-import re
-import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+import study_cases  # noqa: E402
 import sweep  # noqa: E402
+from study_cases import folder_result  # noqa: E402
 
 
 def case_name(k, seed):
@@ -33,62 +32,11 @@ def case_name(k, seed):
 
 
 def run_case(out, k, seed, a):
-    d = out / case_name(k, seed)
-    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(d), "--V", a.V,
-           "--fields", "on", "--jobs", "1", "--report", "120",
-           f"--var=every={k}", f"--var=seed={seed}", f"--var=t_run={a.t_run}",
-           f"--var=dt={a.dt}"]
-    if a.binary:
-        cmd += ["--binary", a.binary]
-    log = open(out / f"{case_name(k, seed)}.sweep.txt", "a")
-    print("start", case_name(k, seed), " ".join(cmd), flush=True)
-    rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-    print("end  ", case_name(k, seed), "rc", rc, flush=True)
-    return rc
+    return study_cases.run_case(out, f"k{k}", seed, [f"every={k}"], a)
 
 
 def case_result(out, k, seed):
     return folder_result(out / case_name(k, seed))
-
-
-def folder_result(d):
-    """Steady stress, wall and loop time of the one-run sweep folder d (None: not run)."""
-    runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
-    if not runs:
-        return None
-    r = runs[0]
-    note = ""
-    marker = r / "done"
-    if not marker.exists():
-        # A run whose LIGGGHTS finished all its steps ("=== done: N steps" printed after
-        # `run`) but failed afterwards is kept and flagged: this happened when the deck
-        # file was edited while the run was reading it (the lines after `run` changed).
-        log = (r / "log.liggghts").read_text(errors="replace") if (r / "log.liggghts").exists() else ""
-        if (r / "failed").exists() and any(ln.startswith("=== done: ") for ln in log.splitlines()):
-            marker, note = r / "failed", "all steps done, failed after the run"
-        else:
-            return None
-    res = sweep.steady_stress(r / "stress.txt")
-    try:        # mrpost's estimate (MSER-5 + Flyvbjerg-Petersen blocking), beside
-        sys.path.insert(0, str(HERE.parent / "postprocess"))
-        from mrpost import io as mio, stats as mstats
-        tab = mio.read_ave_time(str(r / "stress.txt"))
-        st = mstats.steady_state(tab["tau_up"], t=tab["time"])
-        res["mp_tau"], res["mp_err"], res["mp_conv"] = st.mean, st.err, st.converged
-    except Exception as e:  # noqa: BLE001
-        print("mrpost:", e, file=sys.stderr)
-        res["mp_tau"] = res["mp_err"] = float("nan")
-        res["mp_conv"] = False
-    res["note"] = note
-    res["wall_s"] = json.loads(marker.read_text()).get("wall_s", float("nan"))
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps",
-                  (r / "log.liggghts").read_text(errors="replace"))
-    res["loop_s"] = float(m.group(1)) if m else float("nan")
-    res["steps"] = int(m.group(3)) if m else 0
-    res["every_line"] = next((ln for ln in (r / "log.liggghts").read_text(errors="replace").splitlines()
-                              if ln.startswith("pair_style") and "every" in ln
-                              and "$" not in ln), "")
-    return res
 
 
 def table(out, ks, seeds2):
@@ -142,6 +90,8 @@ def main(argv=None):
     ap.add_argument("--seeds2", type=int, nargs="*", default=[1, 10],
                     help="k values also run with seed 2 (run-to-run scatter)")
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
+                    help="in.shear_cell -var for every case")
     ap.add_argument("--binary", default=os.environ.get("MR_LIGGGHTS"))
     ap.add_argument("--table", action="store_true")
     a = ap.parse_args(argv)
