@@ -29,18 +29,14 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "input_decks"))
 import mrcell_pack  # noqa: E402  (the decks' packing generator)
+from sweep import resolve_binary  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _binary(env, default):
-    # a relative path (MR_LIGGGHTS=build/liggghts-mr) must survive the runs' own cwd
-    b = os.environ.get(env, default)
-    return str(Path(b).resolve()) if os.sep in b else b
-
-
-LIGGGHTS = _binary("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))
-LAMMPS = _binary("MR_LAMMPS", "lmp")
+# a relative path (MR_LIGGGHTS=build/liggghts-mr) must survive the runs' own cwd
+LIGGGHTS = resolve_binary(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr")))
+LAMMPS = resolve_binary(os.environ.get("MR_LAMMPS", "lmp"))
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
 MU0 = 4e-7 * math.pi

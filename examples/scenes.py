@@ -13,7 +13,6 @@ tests and examples/demo.py use; --paper gives the paper's settings (hours).
 Binary: $MR_LIGGGHTS or build/liggghts-mr.  Python: /usr/bin/python3.
 """
 import argparse
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -50,7 +49,7 @@ FLOW_PAPER = ["-n", "8", "--fields", "on,off", "--var=t_run=50e-6"]
 
 
 def binary():
-    return str(Path(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr"))).resolve())
+    return sweep.default_binary()
 
 
 def command(deck, variables, np_=1):

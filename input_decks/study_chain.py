@@ -13,7 +13,6 @@ the largest cutoff with the same seed, and the wall time of the run.
   study_chain.py --out /tmp/study/chain --table
 """
 import argparse
-import os
 import subprocess
 import sys
 import time
@@ -70,7 +69,7 @@ def main(argv=None):
     ap.add_argument("--binary", default=sweep.default_binary())
     ap.add_argument("--table", action="store_true")
     a = ap.parse_args(argv)
-    a.binary = str(Path(a.binary).resolve()) if os.sep in a.binary else a.binary
+    a.binary = sweep.resolve_binary(a.binary)
     out = Path(a.out).resolve()
     if not a.table:
         todo = [(c, q) for q in a.seeds for c in a.cutoffs]

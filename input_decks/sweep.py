@@ -94,9 +94,14 @@ def steady_stress(table, column="v_tau_up", max_blocks=10):
 
 
 # ----------------------------------------------------------------- the plan
+def resolve_binary(b):
+    """A binary given as a path is made absolute (each run starts in its own folder); a
+    bare name is left to be found on PATH."""
+    return str(Path(b).resolve()) if os.sep in b else b
+
+
 def default_binary():
-    b = os.environ.get("MR_LIGGGHTS")
-    return str(Path(b).resolve()) if b else str(ROOT / "build" / "liggghts-mr")
+    return resolve_binary(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr")))
 
 
 def run_name(field, V):
@@ -452,8 +457,7 @@ def parse(argv=None):
         args.vars[k] = v
     if args.jobs < 1 or args.np < 1:
         ap.error("--jobs and --np must be >= 1")
-    if os.sep in args.binary:   # each run starts in its own folder
-        args.binary = str(Path(args.binary).resolve())
+    args.binary = resolve_binary(args.binary)
     return args
 
 

@@ -41,18 +41,21 @@ CASES = {
 }
 
 
+def _script(boundary, H, magopts, newton="off", before="", moving="", run="run 0"):
+    """mode local on atoms.data with pair mr/dipole, sweeps and residual as thermo, a dump."""
+    return (data_header("atoms.data", boundary=boundary, newton=newton) + before
+            + f"fix mag all mr/magnetize field {H[0]} {H[1]} {H[2]} mode local {magopts}\n"
+            + "pair_style mr/dipole\npair_coeff * *\n" + moving
+            + "thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\n"
+            + "thermo_modify format float %.17g\n"
+            + dump_lines() + run + "\n")
+
+
 def _run(tmp_path, case, H, magopts, newton="off"):
     make, box, boundary, periodic = CASES[case]
     pos, rad = make()
     write_data(tmp_path / "atoms.data", box, pos, rad)
-    script = (data_header("atoms.data", boundary=boundary, newton=newton)
-              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} mode local "
-              + magopts + "\n"
-              + "pair_style mr/dipole\npair_coeff * *\n"
-              + "thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\n"
-              + "thermo_modify format float %.17g\n"
-              + dump_lines() + "run 0\n")
-    run = run_lmp(script, tmp_path)
+    run = run_lmp(_script(boundary, H, magopts, newton), tmp_path)
     th = thermo_blocks(run.output)[-1]
     frame = read_dump(tmp_path / "dump.txt")[0][1]
     x, m, f, t, r = frame_arrays(frame)
@@ -180,15 +183,10 @@ def test_every_k_solves_on_multiples_of_k_and_on_field_changes(binary, tmp_path)
     moments are held bit for bit in between."""
     pos, rad = _box28()
     write_data(tmp_path / "atoms.data", BOX28, pos, rad)
-    script = (data_header("atoms.data", boundary="p f f")
-              + "variable hz equal 7958.0-1000.0*(step>=10)\n"
-              + "fix mag all mr/magnetize field 2000.0 0.0 v_hz mode local model linear 1.0 "
-                "tolerance 1e-12 max_iter 200 relax 0.7 every 7\n"
-              + "pair_style mr/dipole\npair_coeff * *\nfix nve all nve/sphere\n"
-              + "timestep 2e-10\n"
-              + "thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\nthermo 1\n"
-              + "thermo_modify format float %.17g\n"
-              + dump_lines() + "run 30\n")
+    script = _script("p f f", (2000.0, 0.0, "v_hz"),
+                     "model linear 1.0 tolerance 1e-12 max_iter 200 relax 0.7 every 7",
+                     before="variable hz equal 7958.0-1000.0*(step>=10)\n",
+                     moving="fix nve all nve/sphere\ntimestep 2e-10\nthermo 1\n", run="run 30")
     run = run_lmp(script, tmp_path)
     th = thermo_blocks(run.output)[-1]
     steps = [int(s) for s in th["Step"]]
