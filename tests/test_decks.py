@@ -40,12 +40,42 @@ def test_unknown_choice_is_named(binary, tmp_path, deck, var, value):
     assert "Label wasn't found" in r.error_message()
 
 
-def test_plugin_rejects_bad_pass_through_value(binary, tmp_path):
-    """Choices passed straight to the mr/ styles are checked there."""
-    v = dict(TINY, V="0", field="on", vorticity="double")
+@pytest.mark.parametrize("var,value,words", [
+    ("vorticity", "double", ["vorticity", "double"]),
+    ("solver", "newton", ["solver", "newton"]),
+    ("tolerance", "0", ["tolerance", "got 0"]),
+    ("mag_every", "0", ["every", "got 0"]),
+])
+def test_plugin_rejects_bad_pass_through_value(binary, tmp_path, var, value, words):
+    """Values passed straight to the mr/ styles are checked there."""
+    v = dict(TINY, V="0", field="on", mode="local")
+    v[var] = value
     r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
     assert r.returncode != 0
-    assert "vorticity" in r.error_message() and "double" in r.error_message()
+    assert all(w in r.error_message() for w in words), r.error_message()
+
+
+@pytest.mark.parametrize("args,words", [
+    (["--case", "a=mode"], ["--case a", "VAR=VAL"]),
+    (["--case", "a=mode=local", "--ref", "b"], ["--ref 'b'", "not one of the cases"]),
+])
+def test_study_cases_rejects_bad_cases(tmp_path, args, words):
+    ref = [] if "--ref" in args else ["--ref", "a"]
+    r = subprocess.run(["/usr/bin/python3", str(DECKS / "study_cases.py"), "--out",
+                        str(tmp_path / "s"), "--table"] + args + ref,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and all(w in r.stderr for w in words), r.stderr
+
+
+@pytest.mark.parametrize("script,args,words", [
+    ("stress_pareto.py", ["/tmp/x"], ["'/tmp/x'", "DIR:REF[:LABEL]"]),
+    ("pair_builds.py", ["nobinary"], ["'nobinary'", "NAME=BINARY"]),
+    ("pair_builds.py", ["a=/no/such/file"], ["'a=/no/such/file'", "existing binary"]),
+])
+def test_benchmark_scripts_reject_bad_arguments(script, args, words):
+    r = subprocess.run(["/usr/bin/python3", str(ROOT / "benchmarks" / script)] + args,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and all(w in r.stderr for w in words), r.stderr
 
 
 def test_wall_lattice_mismatch_rejected(binary, tmp_path):
