@@ -33,6 +33,17 @@ import mrbench as mb  # noqa: E402
 DT = 2e-10
 
 
+def int_list(text, option):
+    """'10,20' -> [10, 20]; an error naming the option otherwise."""
+    try:
+        out = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        sys.exit(f"run_speed.py: {option} takes a comma list of integers, got '{text}'")
+    if any(k < 1 for k in out):
+        sys.exit(f"run_speed.py: {option} values must be >= 1, got '{text}'")
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=1000)
@@ -46,6 +57,9 @@ def main():
     ap.add_argument("--no-np2", action="store_true")
     ap.add_argument("--every", default="10", help="comma list of mr/dipole 'every k' cases ('' none)")
     ap.add_argument("--local-steps", type=int, default=100, help="steps of the (slow) local cases")
+    ap.add_argument("--ghost-every", default="",
+                    help="comma list of k also run with 'every k halo no' (LIGGGHTS' ghosts out "
+                         "to the cutoff instead of the pair's own halo, which every k > 1 takes)")
     a = ap.parse_args()
 
     wd = Path(a.workdir)
@@ -75,10 +89,15 @@ def main():
             cases.append((f"{magn} np{np_}", "lig",
                           mb.liggghts_deck("../data.sus", n, dt=DT, magnetism=magn,
                                            cutoff=a.cutoff), np_, n))
-        for k in [int(v) for v in a.every.split(",") if v.strip()]:
+        for k in int_list(a.every, "--every"):
             cases.append((f"external every{k} np{np_}", "lig",
                           mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
                                            cutoff=a.cutoff, pair_extra=f"every {k}"),
+                          np_, a.steps))
+        for k in int_list(a.ghost_every, "--ghost-every"):
+            cases.append((f"external every{k} halo no np{np_}", "lig",
+                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
+                                           cutoff=a.cutoff, pair_extra=f"every {k} halo no"),
                           np_, a.steps))
     cases.append(("mr/dipole alone np1", "lig",
                   mb.liggghts_deck("../data.sus", a.pair_steps, magnetism="external", gran=False,

@@ -194,7 +194,7 @@ void FixMRMagnetize::init()
 double FixMRMagnetize::extend_cut_ghost()
 {
   PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
-  return pair ? 2.0 * pair->max_cutoff() : 0.0;
+  return (pair && !pair->own_halo()) ? 2.0 * pair->max_cutoff() : 0.0;
 }
 
 void FixMRMagnetize::check_group_overlap()

@@ -41,6 +41,7 @@ class FixMRMagnetize : public Fix {
   // True if every moment of the group lies along one unit vector dir (mode
   // external): pair mr/dipole then uses its aligned kernel.
   bool aligned_moments(double *dir) const;
+  bool local_mode() const { return mode_ == MODE_LOCAL; }
 
  private:
   enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };

@@ -6,6 +6,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
 #include "force.h"
@@ -28,14 +29,18 @@ const char *const STYLE = "Pair mr/dipole";
 }
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
-    : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), last_eval_(-1), saved_eng_(0.0),
-      fix_moment_(0), stride_(0), own_newton_(false), aligned_(false), comm_eatom_(false),
-      comm_vatom_(false)
+    : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), halo_mode_(HALO_AUTO),
+      halo_(false), last_eval_(-1), saved_eng_(0.0), fix_moment_(0), stride_(0),
+      own_newton_(false), aligned_(false), comm_eatom_(false), comm_vatom_(false), ntotal_(0),
+      hbuilt_(-1)
 {
   single_enable = 0;
   restartinfo = 1;
   comm_reverse = comm_reverse_off = 13;  // force, torque, and per-atom energy/virial
   one_coeff = 1;
+  // the virial is tallied per pair: with the own halo the forces on the atoms
+  // of other ranks' images are not stored, so f.r would miss them
+  no_virial_fdotr_compute = 1;
 }
 
 PairMRDipole::~PairMRDipole()
@@ -74,8 +79,15 @@ void PairMRDipole::settings(int narg, char **arg)
       every_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
       if (every_ < 1) MR_FAIL(lmp, "%s: every must be >= 1, got %d", STYLE, every_);
       iarg += 2;
+    } else if (strcmp(kw, "halo") == 0) {
+      const char *v = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(v, "auto") == 0) halo_mode_ = HALO_AUTO;
+      else if (strcmp(v, "yes") == 0) halo_mode_ = HALO_YES;
+      else if (strcmp(v, "no") == 0) halo_mode_ = HALO_NO;
+      else MR_FAIL(lmp, "%s: halo must be auto, yes or no, got '%s'", STYLE, v);
+      iarg += 2;
     } else {
-      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every)", STYLE, kw);
+      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every, halo)", STYLE, kw);
     }
   }
 }
@@ -111,11 +123,28 @@ void PairMRDipole::init_style()
   fix_moment_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(
       FixMRMagnetize::MOMENT_PROPERTY, "property/atom", "vector", 3, 0, force->pair_style));
 
+  // The own halo needs no long-range ghosts, which a local-field solve does;
+  // auto takes it where the per-step ghost traffic is not paid for by an
+  // evaluation every step.
+  bool local = false;
+  for (size_t k = 0; k < fix_magnetize_.size(); ++k) local = local || fix_magnetize_[k]->local_mode();
+  if (halo_mode_ == HALO_YES && local)
+    MR_FAIL(lmp, "%s: halo yes cannot serve fix mr/magnetize mode local (its local field needs "
+            "LIGGGHTS' ghost atoms out to the cutoff): use halo no or auto", STYLE);
+  if (halo_mode_ == HALO_YES && domain->triclinic)
+    MR_FAIL(lmp, "%s: halo yes needs an orthogonal box: use halo no or auto", STYLE);
+  halo_ = halo_mode_ == HALO_YES ||
+          (halo_mode_ == HALO_AUTO && every_ > 1 && !local && !domain->triclinic);
+
   // Each pair once: with newton off (required by the granular pair) the list is
   // still a newton-on one and the ghost halves come home by reverse_comm_pair.
-  const int irequest = neighbor->request(this);
-  own_newton_ = !force->newton_pair;
-  if (own_newton_) neighbor->requests[irequest]->newton = 1;
+  own_newton_ = false;
+  hbuilt_ = -1;
+  if (!halo_) {
+    const int irequest = neighbor->request(this);
+    own_newton_ = !force->newton_pair;
+    if (own_newton_) neighbor->requests[irequest]->newton = 1;
+  }
   set_type_radii();
 }
 
@@ -147,6 +176,8 @@ double PairMRDipole::max_cutoff() const
 
 double PairMRDipole::init_one(int i, int j)
 {
+  // own halo: LIGGGHTS' lists and ghost shell need reach no farther than contact
+  if (halo_) return maxrad_[i] + maxrad_[j];
   return 0.5 * cutoff_factor_ * (maxrad_[i] + maxrad_[j]);
 }
 
@@ -209,13 +240,13 @@ void PairMRDipole::compute(int eflag, int vflag)
   const int nall = nlocal + atom->nghost;
   // atoms whose share is added here: all (LIGGGHTS reverse-communicates ghost
   // forces itself with newton on) or the owned ones (after our own reverse comm)
-  const int nadd = force->newton_pair ? nall : nlocal;
+  const int nadd = (force->newton_pair && !halo_) ? nall : nlocal;
 
   // per-atom energy/virial this step (eflag_atom/vflag_atom are only set by ev_setup)
   comm_eatom_ = evflag && eflag_atom;
   comm_vatom_ = evflag && vflag_atom;
   if (evaluation_due()) {
-    acc_.assign(6 * (size_t)nall, 0.0);
+    acc_.assign(6 * (size_t)(halo_ ? nlocal + 1 : nall), 0.0);
     if (own_newton_) {  // ghost entries of eatom/vatom are not cleared with newton off
       for (int i = nlocal; i < nall && comm_eatom_; ++i) eatom[i] = 0.0;
       for (int i = nlocal; i < nall && comm_vatom_; ++i)
@@ -227,8 +258,12 @@ void PairMRDipole::compute(int eflag, int vflag)
 
     double h[3];
     aligned_ = aligned_direction(h);
-    evaluate(aligned_ ? h : 0);
-    if (own_newton_) comm->reverse_comm_pair(this);
+    if (halo_) {
+      evaluate_halo(aligned_ ? h : 0);
+    } else {
+      evaluate(aligned_ ? h : 0);
+      if (own_newton_) comm->reverse_comm_pair(this);
+    }
 
     last_eval_ = update->ntimestep;
     if (every_ > 1) {
@@ -307,18 +342,19 @@ void PairMRDipole::pack_atoms(const double *h)
   bj_.resize(stride_);
 }
 
-// The partners of i inside the cutoff with a nonzero moment (branch-free: every
-// candidate is written, the count advances only for real ones), gathered into
-// the first columns of the batch: bj, dx dy dz sigma and m_j.h (ALIGNED: all
-// moments along h, so m_j.h = 0 means m_j = 0) or m_j, so that the kernel loops
-// read contiguous memory.
-template <bool ALIGNED> int PairMRDipole::gather(int i)
+// The partners of i (position and radius xi) inside the cutoff with a nonzero
+// moment (branch-free: every candidate is written, the count advances only for
+// real ones), gathered into the first columns of the batch: the accumulator
+// row bj (the partner's index j, or with MAPPED its halo entry's row), dx dy dz
+// sigma and m_j.h (ALIGNED: all moments along h, so m_j.h = 0 means m_j = 0)
+// or m_j, so that the kernel loops read contiguous memory.
+template <bool ALIGNED, bool MAPPED> int PairMRDipole::gather(const double *xi4, const int *jlist,
+                                                             int jnum)
 {
   const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0];
-  const double xi = xs[4 * i], yi = xs[4 * i + 1], zi = xs[4 * i + 2], ri = xs[4 * i + 3];
+  const int *row = MAPPED ? &hrow_[0] : 0;
+  const double xi = xi4[0], yi = xi4[1], zi = xi4[2], ri = xi4[3];
   const double cutf = 0.5 * cutoff_factor_;
-  const int *jlist = list->firstneigh[i];
-  const int jnum = list->numneigh[i];
   double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ), *sig = col(C_SIG);
   double *m0 = col(C_MX), *m1 = col(C_MY), *m2 = col(C_MZ);
   int *bj = &bj_[0];
@@ -330,7 +366,7 @@ template <bool ALIGNED> int PairMRDipole::gather(int i)
     const double r2 = ddx * ddx + ddy * ddy + ddz * ddz;
     const double sigma = ri + xj[3];
     const double rc = cutf * sigma;
-    bj[n] = j;
+    bj[n] = MAPPED ? row[j] : j;
     dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, sig[n] = sigma;
     bool magnetic;
     if (ALIGNED) {
@@ -390,9 +426,26 @@ __attribute__((noinline)) void general_block(
 void PairMRDipole::evaluate(const double *h)
 {
   pack_atoms(h);
+  for (int ii = 0; ii < list->inum; ++ii) {
+    const int i = list->ilist[ii];
+    const double *mi = &ms_[4 * i];
+    if (mi[3] == 0.0) continue;
+    const int *jl = list->firstneigh[i];
+    const int jn = list->numneigh[i];
+    const double *xi = &xs_[4 * i];
+    const int n = h ? gather<true, false>(xi, jl, jn) : gather<false, false>(xi, jl, jn);
+    if (n) add_batch(i, n, mi, h ? mh_[i] : 0.0, h, 1);  // the list holds each pair once
+  }
+  if (h) rotate_torques(h, atom->nlocal + atom->nghost);
+}
+
+// The gathered partners of i through the kernel, into the accumulators: i's row
+// and the partners' rows bj (newton 1: every pair tallied whole; 0: a row
+// >= nlocal takes no share, its half of energy and virial is another rank's).
+void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const double *h,
+                             int newton)
+{
   const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  const int newton = 1;  // the list holds each pair once (see init_style)
   const double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ);
   const double *sig = col(C_SIG), *mx = col(C_MX), *my = col(C_MY), *mz = col(C_MZ);
   double *Fx = col(C_FX), *Fy = col(C_FY), *Fz = col(C_FZ), *Tix = col(C_TIX);
@@ -401,39 +454,244 @@ void PairMRDipole::evaluate(const double *h)
   double *Tjx = h ? Tix : col(C_TJX), *Tjy = h ? Tiy : col(C_TJY), *Tjz = h ? Tiz : col(C_TJZ);
   const int *bj = &bj_[0];
   double *acc = &acc_[0];
-
-  for (int ii = 0; ii < list->inum; ++ii) {
-    const int i = list->ilist[ii];
-    const double *mi = &ms_[4 * i];
-    if (mi[3] == 0.0) continue;
-    const int n = h ? gather<true>(i) : gather<false>(i);
-    if (n == 0) continue;
-    if (h)
-      aligned_block(n, dx, dy, dz, sig, mx, MR::MU0_OVER_4PI * mh_[i], h, Fx, Fy, Fz, Tix,
-                    Tiy, Tiz, U);
-    else
-      general_block(n, dx, dy, dz, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy,
-                    Tjz, U);
-    double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    for (int k = 0; k < n; ++k) {
-      double *aj = acc + 6 * bj[k];
-      ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
-      ai[3] += Tix[k], ai[4] += Tiy[k], ai[5] += Tiz[k];
-      aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
-      aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
-    }
-    for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
-    if (evflag)
-      for (int k = 0; k < n; ++k)
-        ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
-                     dz[k]);
+  if (h)
+    aligned_block(n, dx, dy, dz, sig, mx, MR::MU0_OVER_4PI * mhi, h, Fx, Fy, Fz, Tix, Tiy, Tiz,
+                  U);
+  else
+    general_block(n, dx, dy, dz, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy, Tjz,
+                  U);
+  double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  for (int k = 0; k < n; ++k) {
+    double *aj = acc + 6 * bj[k];
+    ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
+    ai[3] += Tix[k], ai[4] += Tiy[k], ai[5] += Tiz[k];
+    aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
+    aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
   }
-  if (!h) return;
-  for (int i = 0; i < nall; ++i) {
+  for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
+  if (evflag)
+    for (int k = 0; k < n; ++k)
+      ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k], dz[k]);
+}
+
+// aligned kernel: the torque columns summed A; the torque is h x A
+void PairMRDipole::rotate_torques(const double *h, int nrows)
+{
+  double *acc = &acc_[0];
+  for (int i = 0; i < nrows; ++i) {
     double *ai = acc + 6 * i, t[3];
     MR::cross3(h, ai + 3, t);
     ai[3] = t[0], ai[4] = t[1], ai[5] = t[2];
   }
+}
+
+// Own halo (keyword halo): every rank receives the moments and positions of all
+// magnetic atoms and keeps the periodic images that can reach its subdomain,
+// with a list of partners per owned atom (within cutoff + skin) built when
+// LIGGGHTS reneighbors or an atom has moved skin/2. A pair is listed once where
+// both atoms are owned here (by the lower global index; an atom and its own
+// image by the image's sign) and on both ranks where they are not, each
+// keeping its own atom's share.
+void PairMRDipole::gather_all()
+{
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  double **mom = fix_moment_->array_atom;
+  const double *radius = atom->radius;
+  sent_local_.clear();
+  sendbuf_.clear();
+  for (int i = 0; i < nlocal; ++i) {
+    if (mom[i][0] == 0.0 && mom[i][1] == 0.0 && mom[i][2] == 0.0) continue;
+    sent_local_.push_back(i);
+    const double v[HREC] = {x[i][0],   x[i][1],   x[i][2],   radius[i],
+                            mom[i][0], mom[i][1], mom[i][2], (double)atom->tag[i]};
+    sendbuf_.insert(sendbuf_.end(), v, v + HREC);
+  }
+  const int nprocs = comm->nprocs, me = comm->me;
+  int nsend = (int)sent_local_.size();
+  counts_.resize(nprocs);
+  displs_.resize(nprocs);
+  MPI_Allgather(&nsend, 1, MPI_INT, &counts_[0], 1, MPI_INT, world);
+  std::vector<int> cr(nprocs), dr(nprocs);
+  ntotal_ = 0;
+  for (int p = 0; p < nprocs; ++p) {
+    displs_[p] = ntotal_, dr[p] = HREC * ntotal_, cr[p] = HREC * counts_[p];
+    ntotal_ += counts_[p];
+  }
+  recvbuf_.resize(HREC * (size_t)ntotal_ + 1);
+  MPI_Allgatherv(nsend ? &sendbuf_[0] : 0, HREC * nsend, MPI_DOUBLE, &recvbuf_[0], &cr[0],
+                 &dr[0], MPI_DOUBLE, world);
+  gidx_.assign(nlocal, -1);
+  for (int p = 0; p < nsend; ++p) gidx_[sent_local_[p]] = displs_[me] + p;
+}
+
+// The halo list is still valid: no reneighboring since it was built, the same
+// atoms in the same order, none moved skin/2 (every rank sees the same data,
+// so all decide alike).
+bool PairMRDipole::halo_list_valid() const
+{
+  if (hbuilt_ < 0 || neighbor->lastcall > hbuilt_ || ntotal_ != (int)hx0_.size() / 4) return false;
+  const double lim = 0.25 * neighbor->skin * neighbor->skin;
+  for (int g = 0; g < ntotal_; ++g) {
+    const double *r = &recvbuf_[HREC * (size_t)g], *r0 = &hx0_[4 * (size_t)g];
+    if (r[7] != r0[3]) return false;
+    const double dx = r[0] - r0[0], dy = r[1] - r0[1], dz = r[2] - r0[2];
+    if (dx * dx + dy * dy + dz * dz > lim) return false;
+  }
+  return true;
+}
+
+// The periodic images of the gathered atoms within reach of this subdomain,
+// and each owned atom's partners among them.
+void PairMRDipole::build_halo_list()
+{
+  const int nlocal = atom->nlocal, me = comm->me;
+  // region: the subdomain plus the reach of an owned atom (it may have moved
+  // skin/2 out since reneighboring) plus the cutoff and the skin
+  const double rc = max_cutoff(), skin = neighbor->skin;
+  const double pad = rc + 1.5 * skin;
+  int nimg[3], nbin[3], base = 1;
+  double lo[3], hi[3], prd[3], binv[3];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = domain->sublo[d] - pad, hi[d] = domain->subhi[d] + pad;
+    prd[d] = domain->prd[d];
+    nimg[d] = domain->periodicity[d] ? 1 + (int)std::ceil((pad + skin) / prd[d]) : 0;
+    if (2 * nimg[d] + 1 > base) base = 2 * nimg[d] + 1;
+    // bins >= (rc + skin)/2: the partners of an atom lie within two bins of its own
+    nbin[d] = (int)((hi[d] - lo[d]) / (0.5 * (rc + skin)));
+    if (nbin[d] < 1) nbin[d] = 1;
+    binv[d] = nbin[d] / (hi[d] - lo[d]);
+  }
+  struct Bin {
+    int n[3];
+    double lo[3], inv[3];
+    int of(const double *p, int *b) const {
+      for (int d = 0; d < 3; ++d) {
+        b[d] = (int)((p[d] - lo[d]) * inv[d]);
+        b[d] = b[d] < 0 ? 0 : (b[d] >= n[d] ? n[d] - 1 : b[d]);
+      }
+      return (b[2] * n[1] + b[1]) * n[0] + b[0];
+    }
+  } bins;
+  for (int d = 0; d < 3; ++d) bins.n[d] = nbin[d], bins.lo[d] = lo[d], bins.inv[d] = binv[d];
+  const int nbins = nbin[0] * nbin[1] * nbin[2];
+
+  hg_.clear(), hshift_.clear(), hcode_.clear();
+  std::vector<int> ebin;
+  for (int g = 0; g < ntotal_; ++g) {
+    const double *r = &recvbuf_[HREC * (size_t)g];
+    for (int sx = -nimg[0]; sx <= nimg[0]; ++sx)
+      for (int sy = -nimg[1]; sy <= nimg[1]; ++sy)
+        for (int sz = -nimg[2]; sz <= nimg[2]; ++sz) {
+          const double s[3] = {sx * prd[0], sy * prd[1], sz * prd[2]};
+          const double p[3] = {r[0] + s[0], r[1] + s[1], r[2] + s[2]};
+          if (p[0] < lo[0] || p[0] >= hi[0] || p[1] < lo[1] || p[1] >= hi[1] || p[2] < lo[2] ||
+              p[2] >= hi[2])
+            continue;
+          int b[3];
+          hg_.push_back(g);
+          hshift_.insert(hshift_.end(), s, s + 3);
+          hcode_.push_back((sx * base + sy) * base + sz);
+          ebin.push_back(bins.of(p, b));
+        }
+  }
+  const int nh = (int)hg_.size();
+  const int mine0 = displs_[me], mine1 = displs_[me] + counts_[me];
+  hrow_.resize(nh);
+  for (int e = 0; e < nh; ++e)
+    hrow_[e] = (hg_[e] >= mine0 && hg_[e] < mine1) ? sent_local_[hg_[e] - mine0] : nlocal;
+  update_halo(0);
+
+  // entries sorted by bin
+  std::vector<int> start(nbins + 1, 0), order(nh);
+  for (int e = 0; e < nh; ++e) ++start[ebin[e] + 1];
+  for (int c = 0; c < nbins; ++c) start[c + 1] += start[c];
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (int e = 0; e < nh; ++e) order[fill[ebin[e]]++] = e;
+
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  const double cutf = 0.5 * cutoff_factor_;
+  const double *xs = &xs_[0];
+  hfirst_.assign(nlocal + 1, 0);
+  hlist_.clear();
+  int maxn = 0;
+  for (int i = 0; i < nlocal; ++i) {
+    hfirst_[i] = (int)hlist_.size();
+    const int gi = gidx_[i];
+    if (gi >= 0) {
+      int b[3];
+      bins.of(x[i], b);
+      for (int z = b[2] - 2; z <= b[2] + 2; ++z)
+        for (int y = b[1] - 2; y <= b[1] + 2; ++y) {
+          if (z < 0 || z >= nbin[2] || y < 0 || y >= nbin[1]) continue;
+          const int row = (z * nbin[1] + y) * nbin[0];
+          const int x0 = b[0] - 2 < 0 ? 0 : b[0] - 2;
+          const int x1 = b[0] + 2 >= nbin[0] ? nbin[0] - 1 : b[0] + 2;
+          for (int k = start[row + x0]; k < start[row + x1 + 1]; ++k) {
+            const int e = order[k];
+            const double *xj = xs + 4 * e;
+            const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
+            const double rl = cutf * (radius[i] + xj[3]) + skin;
+            const bool keep = hrow_[e] == nlocal || hg_[e] > gi || (hg_[e] == gi && hcode_[e] > 0);
+            if (keep && dx * dx + dy * dy + dz * dz < rl * rl) hlist_.push_back(e);
+          }
+        }
+    }
+    const int n = (int)hlist_.size() - hfirst_[i];
+    maxn = n > maxn ? n : maxn;
+  }
+  hfirst_[nlocal] = (int)hlist_.size();
+  stride_ = maxn + 8;
+  batch_.resize(NBATCH * (size_t)stride_);
+  bj_.resize(stride_);
+
+  hx0_.resize(4 * (size_t)ntotal_);
+  for (int g = 0; g < ntotal_; ++g) {
+    const double *r = &recvbuf_[HREC * (size_t)g];
+    double *r0 = &hx0_[4 * (size_t)g];
+    r0[0] = r[0], r0[1] = r[1], r0[2] = r[2], r0[3] = r[7];
+  }
+  hbuilt_ = update->ntimestep;
+}
+
+// Positions, radii and moments of the halo entries from this step's gathering,
+// packed like pack_atoms packs atoms (h: also m.h).
+void PairMRDipole::update_halo(const double *h)
+{
+  const int nh = (int)hg_.size();
+  xs_.resize(4 * (size_t)nh + 4);
+  ms_.resize(4 * (size_t)nh + 4);
+  mh_.resize(nh + 1);
+  for (int e = 0; e < nh; ++e) {
+    const double *r = &recvbuf_[HREC * (size_t)hg_[e]], *s = &hshift_[3 * (size_t)e];
+    double *xe = &xs_[4 * e], *me = &ms_[4 * e];
+    xe[0] = r[0] + s[0], xe[1] = r[1] + s[1], xe[2] = r[2] + s[2], xe[3] = r[3];
+    me[0] = r[4], me[1] = r[5], me[2] = r[6], me[3] = 1.0;
+    if (h) mh_[e] = r[4] * h[0] + r[5] * h[1] + r[6] * h[2];
+  }
+}
+
+// evaluate() with the own halo: rows 0..nlocal-1 of acc_ are the owned atoms,
+// row nlocal takes the shares of other ranks' atoms (dropped).
+void PairMRDipole::evaluate_halo(const double *h)
+{
+  gather_all();
+  if (!halo_list_valid()) build_halo_list();
+  update_halo(h);
+  double **x = atom->x;
+  double **mom = fix_moment_->array_atom;
+  const double *radius = atom->radius;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (gidx_[i] < 0) continue;  // no moment
+    const double xi[4] = {x[i][0], x[i][1], x[i][2], radius[i]};
+    const int *jl = &hlist_[0] + hfirst_[i];
+    const int jn = hfirst_[i + 1] - hfirst_[i];
+    const double mhi = h ? mom[i][0] * h[0] + mom[i][1] * h[1] + mom[i][2] * h[2] : 0.0;
+    const int n = h ? gather<true, true>(xi, jl, jn) : gather<false, true>(xi, jl, jn);
+    if (n) add_batch(i, n, mom[i], mhi, h, 0);
+  }
+  if (h) rotate_torques(h, atom->nlocal);
 }
 
 // m x mu0 H_ext of each fix's atoms; zero in mode external, where m is along H_ext.
@@ -487,6 +745,7 @@ void PairMRDipole::write_restart_settings(FILE *fp)
   fwrite(&cutoff_factor_, sizeof(double), 1, fp);
   fwrite(&t, sizeof(int), 1, fp);
   fwrite(&every_, sizeof(int), 1, fp);
+  fwrite(&halo_mode_, sizeof(int), 1, fp);
 }
 
 void PairMRDipole::read_restart_settings(FILE *fp, const int, const int)
@@ -494,11 +753,12 @@ void PairMRDipole::read_restart_settings(FILE *fp, const int, const int)
   int t = 1;
   if (comm->me == 0) {
     if (fread(&cutoff_factor_, sizeof(double), 1, fp) != 1 || fread(&t, sizeof(int), 1, fp) != 1 ||
-        fread(&every_, sizeof(int), 1, fp) != 1)
+        fread(&every_, sizeof(int), 1, fp) != 1 || fread(&halo_mode_, sizeof(int), 1, fp) != 1)
       error->one(FLERR, "Pair mr/dipole: truncated restart file");
   }
   MPI_Bcast(&cutoff_factor_, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&t, 1, MPI_INT, 0, world);
   MPI_Bcast(&every_, 1, MPI_INT, 0, world);
+  MPI_Bcast(&halo_mode_, 1, MPI_INT, 0, world);
   torque_ = t != 0;
 }

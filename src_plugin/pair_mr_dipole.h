@@ -37,11 +37,17 @@ class PairMRDipole : public Pair {
   bool torque_on() const { return torque_; }
   // largest pair cutoff, cutoff_factor * (largest radius); 0 before init
   double max_cutoff() const;
+  // This run the pair finds its partners itself (`halo`): LIGGGHTS' ghost shell
+  // need only reach contact range. Set by init_style.
+  bool own_halo() const { return halo_; }
 
  private:
   double cutoff_factor_;
   bool torque_;
   int every_;                    // full evaluation every this many steps
+  enum { HALO_AUTO, HALO_YES, HALO_NO };
+  int halo_mode_;                // keyword halo
+  bool halo_;                    // this run: own halo (see own_halo)
   bigint last_eval_;             // step of the last full evaluation
   std::vector<double> acc_;      // this evaluation's force and torque per atom
   std::vector<double> saved_;    // the last evaluation's, replayed (every_ > 1)
@@ -62,6 +68,17 @@ class PairMRDipole : public Pair {
   bool comm_eatom_, comm_vatom_;  // per-atom energy/virial tallied (and communicated) now
   double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
+  // own halo: the gathered magnetic atoms of all ranks (HREC doubles each: x y z
+  // R m tag) and their periodic images within reach of this subdomain (entries:
+  // gathered index, shift, image code, accumulator row), with each owned atom's
+  // partner entries (CSR) and the gathered positions and tags at the list's build
+  enum { HREC = 8 };
+  std::vector<double> sendbuf_, recvbuf_, hshift_, hx0_;
+  std::vector<int> counts_, displs_, sent_local_, gidx_;  // gidx_: owned atom -> gathered index
+  std::vector<int> hg_, hcode_, hrow_, hfirst_, hlist_;
+  int ntotal_;
+  bigint hbuilt_;  // step the halo list was built, -1: none
+
   void allocate();
   void set_type_radii();
   void check_radii();
@@ -69,8 +86,15 @@ class PairMRDipole : public Pair {
   bool aligned_direction(double *h) const;
   bool evaluation_due() const;
   void pack_atoms(const double *h);
-  template <bool ALIGNED> int gather(int i);
+  template <bool ALIGNED, bool MAPPED> int gather(const double *xi4, const int *jlist, int jnum);
   void evaluate(const double *h);
+  void gather_all();
+  bool halo_list_valid() const;
+  void build_halo_list();
+  void update_halo(const double *h);
+  void evaluate_halo(const double *h);
+  void add_batch(int i, int n, const double *mi, double mhi, const double *h, int newton);
+  void rotate_torques(const double *h, int nrows);
 };
 
 }  // namespace LAMMPS_NS

@@ -168,10 +168,12 @@ def _check(frame, energy, pairs, rad, H, torque):
     return ref
 
 
-@pytest.mark.parametrize("newton", ["off", "on"])
-def test_pair_alone_closed_forms(binary, tmp_path, newton):
+@pytest.mark.parametrize("newton,halo", [("off", "no"), ("on", "no"), ("off", "yes"),
+                                         ("on", "yes")])
+def test_pair_alone_closed_forms(binary, tmp_path, newton, halo):
     pairs = PAIRS + GUARD
-    frame, energy, rad, H = _run(tmp_path, pairs, newton, PAIR_ALONE)
+    style = PAIR_ALONE.replace("mr/dipole", f"mr/dipole halo {halo}")
+    frame, energy, rad, H = _run(tmp_path, pairs, newton, style)
     ref = _check(frame, energy, pairs, rad, H, torque=True)
     # the configurations really are different: the set spans attraction,
     # repulsion and oblique forces, and the guard pair sits at the contact value
@@ -184,12 +186,13 @@ def test_pair_alone_closed_forms(binary, tmp_path, newton):
     assert np.linalg.norm(Fbare) > 1.5 * np.linalg.norm(F["overlap"])
 
 
-@pytest.mark.parametrize("newton,torque", [("off", "no"), ("off", "yes")])
-def test_hybrid_with_gran(binary, tmp_path, newton, torque):
+@pytest.mark.parametrize("newton,torque,halo", [("off", "no", "no"), ("off", "yes", "no"),
+                                                ("off", "yes", "yes")])
+def test_hybrid_with_gran(binary, tmp_path, newton, torque, halo):
     """hybrid/overlay gran + mr/dipole (gran with history needs newton off), particles
-    not touching: the same closed forms,
+    not touching: the same closed forms (with LIGGGHTS' ghosts and with the own halo),
     and torque no gives zero torque with unchanged forces."""
-    style = HYBRID.format(opt=" torque no" if torque == "no" else "")
+    style = HYBRID.format(opt=(" torque no" if torque == "no" else "") + f" halo {halo}")
     frame, energy, rad, H = _run(tmp_path, PAIRS, newton, style)
     _check(frame, energy, PAIRS, rad, H, torque=(torque == "yes"))
 

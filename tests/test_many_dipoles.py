@@ -81,11 +81,13 @@ def _check_against_direct_sum(run, x, m, f, t, rad, cutoff_factor, periodic, Bex
     return fref
 
 
-@pytest.mark.parametrize("boundary,newton,model", [
-    ("p f f", "off", "three_domain"),
-    ("p p f", "on", "linear"),
+@pytest.mark.parametrize("boundary,newton,model,halo", [
+    ("p f f", "off", "three_domain", "no"),
+    ("p p f", "on", "linear", "no"),
+    ("p f f", "off", "three_domain", "yes"),
+    ("p p f", "on", "linear", "yes"),
 ])
-def test_direct_sum(binary, tmp_path, boundary, newton, model):
+def test_direct_sum(binary, tmp_path, boundary, newton, model, halo):
     periodic = tuple(c == "p" for c in boundary.split())
     pos, rad = _config(7 if model == "linear" else 3, periodic)
     n = len(pos)
@@ -98,7 +100,7 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model):
         mag = ""
     script = (data_header("many.data", boundary=boundary, newton=newton, ntypes=2)
               + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
-              + "pair_style mr/dipole\npair_coeff * *\n"
+              + f"pair_style mr/dipole halo {halo}\npair_coeff * *\n"
               + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
               + "thermo_modify format float %.17g\n"
               + dump_lines() + "run 0\n")
@@ -136,11 +138,12 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model):
     assert rel_err(f_rc, fref) > 1e-6
 
 
-def test_cutoff_longer_than_the_periodic_box(binary, tmp_path):
+@pytest.mark.parametrize("halo", ["no", "yes"])
+def test_cutoff_longer_than_the_periodic_box(binary, tmp_path, halo):
     """cutoff_factor 24: the 48 um cutoff of two 2 um spheres exceeds the 40 um period
     in y, so a pair interacts through several periodic images at once (LIGGGHTS then
-    sends several layers of ghosts). Forces, torques and energy against the direct
-    sum over all images within the cutoff."""
+    sends several layers of ghosts; the own halo builds several images). Forces,
+    torques and energy against the direct sum over all images within the cutoff."""
     periodic = (True, True, False)
     pos, rad = _config(11, periodic)
     n = len(pos)
@@ -148,7 +151,7 @@ def test_cutoff_longer_than_the_periodic_box(binary, tmp_path):
                ntypes=2)
     script = (data_header("many.data", boundary="p p f", newton="off", ntypes=2)
               + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r}\n"
-              + "pair_style mr/dipole cutoff_factor 24\npair_coeff * *\n"
+              + f"pair_style mr/dipole cutoff_factor 24 halo {halo}\npair_coeff * *\n"
               + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
               + "thermo_modify format float %.17g\n"
               + dump_lines() + "run 0\n")

@@ -31,16 +31,19 @@ def closed_form():
     return w / (3 * V)
 
 
-@pytest.mark.parametrize("newton,hybrid", [("off", False), ("on", False), ("off", True)])
-def test_virial_matches_closed_form(tmp_path, newton, hybrid):
+@pytest.mark.parametrize("newton,hybrid,halo", [("off", False, "no"), ("on", False, "no"),
+                                                ("off", True, "no"), ("on", False, "yes"),
+                                                ("off", True, "yes")])
+def test_virial_matches_closed_form(tmp_path, newton, hybrid, halo):
     s = granular_header(box=BOX, boundary="f f f", newton=newton)
     s += "".join(f"create_atoms 1 single {x!r} {y!r} {z!r} units box\n" for x, y, z in POS)
     s += "set atom * diameter 4e-6 density 7500\n"
     if hybrid:
-        s += ("pair_style hybrid/overlay gran model hertz tangential history mr/dipole\n"
+        s += ("pair_style hybrid/overlay gran model hertz tangential history mr/dipole "
+              f"halo {halo}\n"
               "pair_coeff * * gran\npair_coeff * * mr/dipole\n")
     else:
-        s += "pair_style mr/dipole\npair_coeff * *\n"
+        s += f"pair_style mr/dipole halo {halo}\npair_coeff * *\n"
     s += (f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} model linear 200\n"
           "compute t all temp\ncompute p all pressure t virial\n"
           "thermo_style custom step c_p\nthermo_modify format float %.17g\nrun 0\n")

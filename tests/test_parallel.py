@@ -31,7 +31,7 @@ def _config(n=160, seed=5):
                           fixed=fixed)
 
 
-def _static(tmp_path, np_, mag, newton):
+def _static(tmp_path, np_, mag, newton, pair=""):
     pos, rad = _config()
     d = tmp_path / f"np{np_}"
     d.mkdir()
@@ -39,7 +39,7 @@ def _static(tmp_path, np_, mag, newton):
     script = (data_header("atoms.data", boundary="p f f", newton=newton,
                           extra=f"processors {np_} 1 1\n")
               + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
-              + "pair_style mr/dipole\npair_coeff * *\n"
+              + f"pair_style mr/dipole {pair}\npair_coeff * *\n"
               + "thermo_style custom step atoms f_mag[1] f_mag[2]\n"
               + "thermo_modify format float %.17g\n"
               + dump_lines() + "run 0\n")
@@ -49,16 +49,18 @@ def _static(tmp_path, np_, mag, newton):
     return pos, rad, frame_arrays(frame)
 
 
-@pytest.mark.parametrize("mag,newton", [
-    ("", "off"),
-    ("", "on"),
-    ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 relax 0.8", "off"),
-    ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 solver anderson", "off"),
-    ("demag sphere mode local tolerance 1e-10", "on"),
+@pytest.mark.parametrize("mag,newton,pair", [
+    ("", "off", ""),
+    ("", "on", ""),
+    ("", "off", "halo yes"),
+    ("", "on", "halo yes"),
+    ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 relax 0.8", "off", ""),
+    ("model linear 1.0 mode local tolerance 1e-12 max_iter 200 solver anderson", "off", ""),
+    ("demag sphere mode local tolerance 1e-10", "on", ""),
 ])
-def test_run0_np1_np2(binary, mpi, tmp_path, mag, newton):
-    pos, rad, (x1, m1, f1, t1, r1) = _static(tmp_path, 1, mag, newton)
-    _, _, (x2, m2, f2, t2, r2) = _static(tmp_path, 2, mag, newton)
+def test_run0_np1_np2(binary, mpi, tmp_path, mag, newton, pair):
+    pos, rad, (x1, m1, f1, t1, r1) = _static(tmp_path, 1, mag, newton, pair)
+    _, _, (x2, m2, f2, t2, r2) = _static(tmp_path, 2, mag, newton, pair)
     assert np.array_equal(x1, pos) and np.array_equal(x2, pos)
     assert rel_err(m2, m1) < 1e-12
     assert rel_err(f2, f1) < 1e-12, rel_err(f2, f1)
@@ -89,14 +91,14 @@ TRAJ_BOX = (0.0, 40e-6, 0.0, 26e-6, 0.0, 30e-6)
 TRAJ_COLS = "id type radius x y z vx vy vz omegax omegay omegaz"
 
 
-def _trajectory(tmp_path, np_, pos, rad, mag, H):
+def _trajectory(tmp_path, np_, pos, rad, mag, H, pair=""):
     d = tmp_path / f"traj{np_}"
     d.mkdir()
     write_data(d / "atoms.data", TRAJ_BOX, pos, rad)
     script = (data_header("atoms.data", boundary="p p f", newton="off",
                           extra=f"processors {np_} 1 1\n", skin=0.5e-6)
               + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
-              + "pair_style hybrid/overlay gran model hertz tangential history mr/dipole\n"
+              + f"pair_style hybrid/overlay gran model hertz tangential history mr/dipole {pair}\n"
               + "pair_coeff * * gran\npair_coeff * * mr/dipole\n"
               + "fix integr all nve/sphere\n"
               + "fix drag all mr/faxen viscosity 1e-3 couette zlo 0 zhi 30e-6 "
@@ -110,12 +112,14 @@ def _trajectory(tmp_path, np_, pos, rad, mag, H):
     return run, frames
 
 
-@pytest.mark.parametrize("mag,H", [
-    ("", H),
+@pytest.mark.parametrize("mag,H,pair", [
+    ("", H, ""),
+    # every 5 takes the own halo (halo auto)
+    ("", H, "every 5"),
     # linear iron needs a 100x stronger field for moments (and motion) like the paper's
-    ("model linear 1.0 mode local tolerance 1e-10", 100 * H),
+    ("model linear 1.0 mode local tolerance 1e-10", 100 * H, ""),
 ])
-def test_trajectory_np1_np2(binary, mpi, tmp_path, mag, H):
+def test_trajectory_np1_np2(binary, mpi, tmp_path, mag, H, pair):
     """60 spheres 0.1-0.6 um apart in the paper's field attract, collide (Hertz) and
     drift in the Couette flow for 1000 steps of 0.2 ns. The np1 and np2 runs sum
     forces in different orders; the difference must stay at round-off growth:
@@ -137,8 +141,8 @@ def test_trajectory_np1_np2(binary, mpi, tmp_path, mag, H):
     pos, rad = pos[keep], rad[keep]
     assert len(pos) >= 45
 
-    run1, fr1 = _trajectory(tmp_path, 1, pos, rad, mag, H)
-    run2, fr2 = _trajectory(tmp_path, 2, pos, rad, mag, H)
+    run1, fr1 = _trajectory(tmp_path, 1, pos, rad, mag, H, pair)
+    run2, fr2 = _trajectory(tmp_path, 2, pos, rad, mag, H, pair)
     a0, a1, b1 = fr1[0][1], fr1[1][1], fr2[1][1]
     n = len(pos)
     assert len(a1["id"]) == n and len(b1["id"]) == n    # no atom lost
