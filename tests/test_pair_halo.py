@@ -95,3 +95,33 @@ def test_bad_halo(binary, tmp_path, pair, mag, msg):
               + f"pair_style mr/dipole {pair}\npair_coeff * *\nrun 0\n")
     run = run_lmp(script, tmp_path, check=False)
     assert msg in run.error_message(), run.output[-1500:]
+
+
+def _approach(tmp_path, name, neigh):
+    """Two dipoles side by side (repelling), 5.05 um apart against a 5 um cutoff
+    (cutoff_factor 2.5) and a 0.03 um skin, closing at 2 m/s: they enter the cutoff
+    after ~60 steps, having moved farther than half the skin since the lists were built."""
+    from mrharness import granular_header
+    s = granular_header(skin=3e-8, boundary="f f f") + (
+        "create_atoms 1 single -2.525e-6 0 0 units box\n"
+        "create_atoms 1 single 2.525e-6 0 0 units box\n"
+        "set atom * diameter 4e-6 density 7500\n"
+        f"neigh_modify {neigh}\n"
+        "pair_style mr/dipole cutoff_factor 2.5 halo yes\npair_coeff * *\n"
+        "fix mag all mr/magnetize field 0 0 7957.747\n"
+        "velocity all set -1.0 0 0 units box\n"
+        "group left id 1\nvelocity left set 1.0 0 0 units box\n"
+        "variable v1 equal vx[1]\n"
+        "fix nve all nve/sphere\ntimestep 2e-10\n"
+        "thermo_style custom step v_v1\nthermo_modify format float %.17g\nthermo 100\n"
+        "run 400\n")
+    return thermo_blocks(run_lmp(s, tmp_path / name).output)[-1]["v1"]
+
+
+def test_halo_list_follows_moves_without_reneighboring(binary, tmp_path):
+    """LIGGGHTS told not to reneighbor (every 1000 check no): the halo list must still be
+    rebuilt by its own half-skin check, giving the run of a normally reneighbored one."""
+    ref = _approach(tmp_path, "check", "delay 0 every 1 check yes")
+    got = _approach(tmp_path, "stale", "delay 1000 every 1000 check no")
+    assert ref[0] == 1.0 and ref[-1] < 1.0 - 1e-2   # the repulsion acted (slowed the approach)
+    np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
