@@ -343,7 +343,7 @@ void PairMRDipole::pack_atoms(const double *h)
 }
 
 // The partners of i (position and radius xi) inside the cutoff with a nonzero
-// moment (branch-free: every candidate is written, the count advances only for
+// moment (aligned: or a zero one; branch-free: every candidate is written, the count advances only for
 // real ones), gathered into the first columns of the batch: the accumulator
 // row bj (the partner's index j, or with MAPPED its halo entry's row), dx dy dz
 // sigma and m_j.h (ALIGNED: all moments along h, so m_j.h = 0 means m_j = 0)
@@ -368,16 +368,16 @@ template <bool ALIGNED, bool MAPPED> int PairMRDipole::gather(const double *xi4,
     const double rc = cutf * sigma;
     bj[n] = MAPPED ? row[j] : j;
     dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, sig[n] = sigma;
-    bool magnetic;
+    // aligned: a partner without moment (m_j.h = 0) adds exact zeros, so it
+    // needs no test; r2 > 0 drops coincident atoms (one compare, no NaN branch)
     if (ALIGNED) {
       m0[n] = mh[j];
-      magnetic = mh[j] != 0.0;
+      n += (r2 < rc * rc) & (r2 > 0.0);
     } else {
       const double *mj = ms + 4 * j;
       m0[n] = mj[0], m1[n] = mj[1], m2[n] = mj[2];
-      magnetic = mj[3] != 0.0;
+      n += (r2 < rc * rc) & (r2 > 0.0) & (mj[3] > 0.0);
     }
-    n += (r2 < rc * rc) & (r2 != 0.0) & magnetic;
   }
   return n;
 }

@@ -88,6 +88,21 @@ def _check_against_direct_sum(run, x, m, f, t, rad, cutoff_factor, periodic, Bex
     ("p p f", "on", "linear", "yes"),
 ])
 def test_direct_sum(binary, tmp_path, boundary, newton, model, halo):
+    _direct_sum_case(tmp_path, boundary, newton, model, halo)
+
+
+@pytest.mark.parametrize("halo", ["no", "yes"])
+def test_direct_sum_with_nonmagnetic_atoms(binary, tmp_path, halo):
+    """The small spheres (type 2, 10 %) outside the fix's group: no moment, no magnetic
+    force or torque, and nothing from them on the others (the aligned kernel takes
+    them in without a test: they must add exact zeros)."""
+    x, m, f, t = _direct_sum_case(tmp_path, "p p f", "off", "three_domain", halo, group="type1")
+    small = m[:, 0] == 0.0
+    assert 10 <= small.sum() <= 40 and np.all(m[small] == 0.0)
+    assert np.all(f[small] == 0.0) and np.all(t[small] == 0.0)
+
+
+def _direct_sum_case(tmp_path, boundary, newton, model, halo, group="all"):
     periodic = tuple(c == "p" for c in boundary.split())
     pos, rad = _config(7 if model == "linear" else 3, periodic)
     n = len(pos)
@@ -99,7 +114,8 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model, halo):
     else:
         mag = ""
     script = (data_header("many.data", boundary=boundary, newton=newton, ntypes=2)
-              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
+              + "group type1 type 1\n"
+              + f"fix mag {group} mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
               + f"pair_style mr/dipole halo {halo}\npair_coeff * *\n"
               + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
               + "thermo_modify format float %.17g\n"
@@ -117,6 +133,8 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model, halo):
     # sphere's demagnetization M = chi H / (1 + chi/3)
     Hn = np.linalg.norm(H)
     V = 4.0 / 3.0 * np.pi * rad ** 3
+    if group != "all":
+        V = np.where(rad < 1.8e-6, 0.0, V)   # type 2 outside the group
     if model == "linear":
         mref = (chi * Hn / (1.0 + chi / 3.0)) * V[:, None] * (H / Hn)
     else:
@@ -136,6 +154,7 @@ def test_direct_sum(binary, tmp_path, boundary, newton, model, halo):
     assert rel_err(f_noimg, fref) > 1e-3
     f_rc, *_ = direct_sum(x, mref, rad, 6.0 * (1 + 2e-9), BOX, periodic, Bext=Bext)
     assert rel_err(f_rc, fref) > 1e-6
+    return x, m, f, t
 
 
 @pytest.mark.parametrize("halo", ["no", "yes"])
