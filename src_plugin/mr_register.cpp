@@ -5,7 +5,8 @@
    trick: access checking does not apply to the template arguments of an
    explicit instantiation ([temp.explicit]/12 in C++11, [temp.spec]/6 in C++17),
    so instantiating a template with &Modify::fix_map is legal, and a friend
-   function defined by that template hands the member pointer out.
+   function defined by that template hands the member pointer out. The same
+   reaches the protected Neighbor::exclusion (neigh_modify exclude).
    Nothing else in the project touches private LIGGGHTS state. */
 
 #include "mr_register.h"
@@ -13,6 +14,7 @@
 #include "lammps.h"
 #include "force.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair.h"
 #include "fix.h"
 
@@ -45,6 +47,19 @@ struct PrivateAccess {
 
 template struct PrivateAccess<ModifyFixMapTag, &Modify::fix_map>;
 
+typedef int (Neighbor::*ExclusionMember)(int, int, int, int, int *, int *) const;
+
+struct NeighborExclusionTag {
+  friend ExclusionMember get(NeighborExclusionTag);
+};
+
+template <typename Tag, ExclusionMember M>
+struct ProtectedAccess {
+  friend ExclusionMember get(Tag) { return M; }
+};
+
+template struct ProtectedAccess<NeighborExclusionTag, &Neighbor::exclusion>;
+
 template <class T> Fix *fix_creator(LAMMPS *lmp, int narg, char **arg)
 {
   return new T(lmp, narg, arg);
@@ -56,6 +71,13 @@ template <class T> Pair *pair_creator(LAMMPS *lmp)
 }
 
 }  // namespace
+
+bool MR::excluded_pair(const Neighbor *neighbor, int itype, int jtype, int imask, int jmask,
+                       int imol, int jmol)
+{
+  int mask[2] = {imask, jmask}, mol[2] = {imol, jmol};
+  return (neighbor->*get(NeighborExclusionTag()))(0, 1, itype, jtype, mask, mol) != 0;
+}
 
 void MR::register_styles(LAMMPS *lmp)
 {

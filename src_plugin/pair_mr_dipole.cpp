@@ -21,6 +21,7 @@
 #include "mr_args.h"
 #include "mr_dipole.h"
 #include "mr_magnetization.h"
+#include "mr_register.h"
 
 using namespace LAMMPS_NS;
 
@@ -504,7 +505,9 @@ void PairMRDipole::gather_all()
     if (mom[i][0] == 0.0 && mom[i][1] == 0.0 && mom[i][2] == 0.0) continue;
     sent_local_.push_back(i);
     const double v[HREC] = {x[i][0],   x[i][1],   x[i][2],   radius[i],
-                            mom[i][0], mom[i][1], mom[i][2], (double)atom->tag[i]};
+                            mom[i][0], mom[i][1], mom[i][2], (double)atom->tag[i],
+                            (double)atom->type[i], (double)atom->mask[i],
+                            atom->molecule ? (double)atom->molecule[i] : -1.0};
     sendbuf_.insert(sendbuf_.end(), v, v + HREC);
   }
   const int nprocs = comm->nprocs, me = comm->me;
@@ -634,7 +637,8 @@ void PairMRDipole::build_halo_list()
             const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
             const double rl = cutf * (radius[i] + xj[3]) + skin;
             const bool keep = hrow_[e] == nlocal || hg_[e] > gi || (hg_[e] == gi && hcode_[e] > 0);
-            if (keep && dx * dx + dy * dy + dz * dz < rl * rl) hlist_.push_back(e);
+            if (keep && dx * dx + dy * dy + dz * dz < rl * rl && interacts(i, hg_[e]))
+              hlist_.push_back(e);
           }
         }
     }
@@ -653,6 +657,18 @@ void PairMRDipole::build_halo_list()
     r0[0] = r[0], r0[1] = r[1], r0[2] = r[2], r0[3] = r[7];
   }
   hbuilt_ = update->ntimestep;
+}
+
+// Owned atom i and gathered atom g are partners for this pair style: the type
+// pair is ours (pair_coeff, under hybrid) and neigh_modify exclude keeps it, as
+// in the neighbor lists LIGGGHTS builds for the ghost path.
+bool PairMRDipole::interacts(int i, int g) const
+{
+  const double *r = &recvbuf_[HREC * (size_t)g];
+  const int it = atom->type[i], jt = (int)r[8];
+  if (!setflag[it < jt ? it : jt][it < jt ? jt : it]) return false;
+  return !MR::excluded_pair(neighbor, it, jt, atom->mask[i], (int)r[9],
+                            atom->molecule ? atom->molecule[i] : -1, (int)r[10]);
 }
 
 // Positions, radii and moments of the halo entries from this step's gathering,

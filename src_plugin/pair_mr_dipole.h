@@ -69,10 +69,10 @@ class PairMRDipole : public Pair {
   double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
   // own halo: the gathered magnetic atoms of all ranks (HREC doubles each: x y z
-  // R m tag) and their periodic images within reach of this subdomain (entries:
+  // R m tag type mask molecule) and their periodic images within reach of this subdomain (entries:
   // gathered index, shift, image code, accumulator row), with each owned atom's
   // partner entries (CSR) and the gathered positions and tags at the list's build
-  enum { HREC = 8 };
+  enum { HREC = 11 };
   std::vector<double> sendbuf_, recvbuf_, hshift_, hx0_;
   std::vector<int> counts_, displs_, sent_local_, gidx_;  // gidx_: owned atom -> gathered index
   std::vector<int> hg_, hcode_, hrow_, hfirst_, hlist_;
@@ -91,6 +91,7 @@ class PairMRDipole : public Pair {
   void gather_all();
   bool halo_list_valid() const;
   void build_halo_list();
+  bool interacts(int i, int g) const;
   void update_halo(const double *h);
   void evaluate_halo(const double *h);
   void add_batch(int i, int n, const double *mi, double mhi, const double *h, int newton);

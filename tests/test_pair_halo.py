@@ -125,3 +125,41 @@ def test_halo_list_follows_moves_without_reneighboring(binary, tmp_path):
     got = _approach(tmp_path, "stale", "delay 1000 every 1000 check no")
     assert ref[0] == 1.0 and ref[-1] < 1.0 - 1e-2   # the repulsion acted (slowed the approach)
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("select", [
+    "neigh_modify exclude type 1 2\n",
+    "group big type 1\nneigh_modify exclude group big big\n",
+    "hybrid",   # pair_coeff 1 1 and 2 2 for mr/dipole only: no 1-2 dipole pairs
+])
+def test_halo_honours_exclusions_and_pair_coeff(binary, tmp_path, select):
+    """Pairs that LIGGGHTS' lists leave out for the pair (neigh_modify exclude by type or
+    group; a hybrid sub-style given only some type pairs) are left out by the own halo
+    too: forces and energy equal those of halo no, and differ from the run without the
+    selection."""
+    pos, rad = _config()
+    types = np.where(rad < 1.8e-6, 2, 1)
+    out = {}
+    for name, pair, sel in (("ghost", "halo no", select), ("halo", "halo yes", select),
+                            ("all", "halo yes", "")):
+        d = tmp_path / name
+        d.mkdir()
+        write_data(d / "atoms.data", BOX, pos, rad, types=types, ntypes=2)
+        coeff = ("pair_coeff * * gran\npair_coeff 1 1 mr/dipole\npair_coeff 2 2 mr/dipole\n"
+                 if sel == "hybrid" else "pair_coeff * * gran\npair_coeff * * mr/dipole\n")
+        script = (data_header("atoms.data", boundary="p p f", newton="off", ntypes=2)
+                  + (sel if sel != "hybrid" else "")
+                  + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r}\n"
+                  + "pair_style hybrid/overlay gran model hertz tangential history "
+                  + f"mr/dipole cutoff_factor 12 {pair}\n" + coeff
+                  + "compute e all pe pair\nthermo_style custom step c_e\n"
+                  + "thermo_modify format float %.17g\n"
+                  + dump_lines(cols="id type x y z fx fy fz", fmt='"%d %d' + " %.17g" * 6 + '"')
+                  + "run 0\n")
+        run = run_lmp(script, d)
+        fr = read_dump(d / "dump.txt")[0][1]
+        out[name] = (np.column_stack([fr[c] for c in ("fx", "fy", "fz")]),
+                     thermo_blocks(run.output)[-1]["e"][0])
+    (fg, eg), (fh, eh), (fa, ea) = out["ghost"], out["halo"], out["all"]
+    assert rel_err(fh, fg) < 1e-12 and abs(eh - eg) <= 1e-12 * abs(eg)
+    assert rel_err(fa, fg) > 1e-3    # the selection removed pairs that matter
