@@ -33,32 +33,24 @@ namespace {
 
 typedef Fix *(*FixCreatorFn)(LAMMPS *, int, char **);
 typedef Pair *(*PairCreatorFn)(LAMMPS *);
-// Spelled out: Modify::FixCreator is itself a private typedef.
-typedef std::map<std::string, FixCreatorFn> *Modify::*FixMapMember;
+// A tag names one non-public member and its type; instantiating Access with
+// the member hands it out through get(Tag).
+template <typename Tag, typename Tag::type M> struct Access {
+  friend typename Tag::type get(Tag) { return M; }
+};
 
 struct ModifyFixMapTag {
-  friend FixMapMember get(ModifyFixMapTag);
+  // spelled out: Modify::FixCreator is itself a private typedef
+  typedef std::map<std::string, FixCreatorFn> *Modify::*type;
+  friend type get(ModifyFixMapTag);
 };
-
-template <typename Tag, FixMapMember M>
-struct PrivateAccess {
-  friend FixMapMember get(Tag) { return M; }
-};
-
-template struct PrivateAccess<ModifyFixMapTag, &Modify::fix_map>;
-
-typedef int (Neighbor::*ExclusionMember)(int, int, int, int, int *, int *) const;
+template struct Access<ModifyFixMapTag, &Modify::fix_map>;
 
 struct NeighborExclusionTag {
-  friend ExclusionMember get(NeighborExclusionTag);
+  typedef int (Neighbor::*type)(int, int, int, int, int *, int *) const;
+  friend type get(NeighborExclusionTag);
 };
-
-template <typename Tag, ExclusionMember M>
-struct ProtectedAccess {
-  friend ExclusionMember get(Tag) { return M; }
-};
-
-template struct ProtectedAccess<NeighborExclusionTag, &Neighbor::exclusion>;
+template struct Access<NeighborExclusionTag, &Neighbor::exclusion>;
 
 template <class T> Fix *fix_creator(LAMMPS *lmp, int narg, char **arg)
 {
