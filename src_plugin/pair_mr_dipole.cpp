@@ -549,16 +549,33 @@ bool PairMRDipole::halo_list_valid() const
 void PairMRDipole::build_halo_list()
 {
   const int nlocal = atom->nlocal, me = comm->me;
-  // region: the subdomain plus the reach of an owned atom (it may have moved
-  // skin/2 out since reneighboring) plus the cutoff and the skin
+  // region: the subdomain and the owned atoms (which may have left it since
+  // reneighboring), widened by the cutoff and the skin; images: every shift
+  // that can bring a gathered atom into it
   const double rc = max_cutoff(), skin = neighbor->skin;
-  const double pad = rc + 1.5 * skin;
+  const double pad = rc + skin;
+  double **x = atom->x;
   int nimg[3], nbin[3], base = 1;
   double lo[3], hi[3], prd[3], binv[3];
   for (int d = 0; d < 3; ++d) {
-    lo[d] = domain->sublo[d] - pad, hi[d] = domain->subhi[d] + pad;
+    lo[d] = domain->sublo[d], hi[d] = domain->subhi[d];
+    for (int i = 0; i < nlocal; ++i) {
+      lo[d] = x[i][d] < lo[d] ? x[i][d] : lo[d];
+      hi[d] = x[i][d] > hi[d] ? x[i][d] : hi[d];
+    }
+    lo[d] -= pad, hi[d] += pad;
     prd[d] = domain->prd[d];
-    nimg[d] = domain->periodicity[d] ? 1 + (int)std::ceil((pad + skin) / prd[d]) : 0;
+    nimg[d] = 0;
+    if (domain->periodicity[d] && ntotal_ > 0) {
+      double gmin = recvbuf_[d], gmax = recvbuf_[d];
+      for (int g = 1; g < ntotal_; ++g) {
+        const double v = recvbuf_[HREC * (size_t)g + d];
+        gmin = v < gmin ? v : gmin, gmax = v > gmax ? v : gmax;
+      }
+      const int smin = (int)std::floor((lo[d] - gmax) / prd[d]);
+      const int smax = (int)std::ceil((hi[d] - gmin) / prd[d]);
+      nimg[d] = -smin > smax ? -smin : smax;
+    }
     if (2 * nimg[d] + 1 > base) base = 2 * nimg[d] + 1;
     // bins >= (rc + skin)/2: the partners of an atom lie within two bins of its own
     nbin[d] = (int)((hi[d] - lo[d]) / (0.5 * (rc + skin)));
@@ -612,7 +629,6 @@ void PairMRDipole::build_halo_list()
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (int e = 0; e < nh; ++e) order[fill[ebin[e]]++] = e;
 
-  double **x = atom->x;
   const double *radius = atom->radius;
   const double cutf = 0.5 * cutoff_factor_;
   const double *xs = &xs_[0];
@@ -701,7 +717,7 @@ void PairMRDipole::evaluate_halo(const double *h)
   for (int i = 0; i < atom->nlocal; ++i) {
     if (gidx_[i] < 0) continue;  // no moment
     const double xi[4] = {x[i][0], x[i][1], x[i][2], radius[i]};
-    const int *jl = &hlist_[0] + hfirst_[i];
+    const int *jl = hlist_.data() + hfirst_[i];
     const int jn = hfirst_[i + 1] - hfirst_[i];
     const double mhi = h ? mom[i][0] * h[0] + mom[i][1] * h[1] + mom[i][2] * h[2] : 0.0;
     const int n = h ? gather<true, true>(xi, jl, jn) : gather<false, true>(xi, jl, jn);
