@@ -1,7 +1,9 @@
 """Every deck of input_decks/ rejects a missing required -var with a clear
 message, and names an unknown choice before stopping."""
+import re
 import subprocess
 
+import numpy as np
 import pytest
 
 from mrharness import ROOT, run_lmp
@@ -45,6 +47,7 @@ def test_unknown_choice_is_named(binary, tmp_path, deck, var, value):
     ("solver", "newton", ["solver", "newton"]),
     ("tolerance", "0", ["tolerance", "got 0"]),
     ("mag_every", "0", ["every", "got 0"]),
+    ("halo", "sometimes", ["halo", "sometimes"]),
 ])
 def test_plugin_rejects_bad_pass_through_value(binary, tmp_path, var, value, words):
     """Values passed straight to the mr/ styles are checked there."""
@@ -105,3 +108,22 @@ def test_bad_young_modulus_is_rejected(binary, tmp_path):
     v = dict(TINY, V="0.05", field="on", E="-5")
     r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
     assert r.returncode != 0 and "youngsModulus" in r.error_message()
+
+
+def test_halo_yes_and_no_give_the_same_run(binary, tmp_path):
+    """The shear cell with every 10: the pair's own halo and LIGGGHTS' ghosts give the same
+    wall stress (to round-off growth over 400 steps) and the own halo has fewer ghosts."""
+    from mrpost.io import read_ave_time
+    v = dict(TINY, Ly="25e-6", phi="0.15", seed="1", V="0.1", field="on", every="10",
+             t_run="8e-8", nout="50", ndump="100000")
+    out = {}
+    for halo in ("yes", "no"):
+        r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / halo,
+                    variables=dict(v, halo=halo))
+        out[halo] = (read_ave_time(tmp_path / halo / "stress.txt").data,
+                     float(re.search(r"Nghost:\s+([0-9.eE+-]+) ave", r.output).group(1)))
+    (ty, gy), (tn, gn) = out["yes"], out["no"]
+    assert ty.shape == tn.shape and ty.shape[0] >= 8
+    scale = np.max(np.abs(tn[:, 1:]))
+    assert scale > 0 and np.max(np.abs(ty[:, 1:] - tn[:, 1:])) <= 1e-8 * scale
+    assert gy < 0.6 * gn, (gy, gn)
