@@ -163,3 +163,16 @@ def test_halo_honours_exclusions_and_pair_coeff(binary, tmp_path, select):
     (fg, eg), (fh, eh), (fa, ea) = out["ghost"], out["halo"], out["all"]
     assert rel_err(fh, fg) < 1e-12 and abs(eh - eg) <= 1e-12 * abs(eg)
     assert rel_err(fa, fg) > 1e-3    # the selection removed pairs that matter
+
+
+def test_halo_yes_needs_an_orthogonal_box(binary, tmp_path):
+    from mrharness import granular_header
+    s = granular_header(boundary="p p f").replace(
+        "region          box block -2e-05 2e-05 -2e-05 2e-05 -2e-05 2e-05 units box",
+        "region          box prism -2e-05 2e-05 -2e-05 2e-05 -2e-05 2e-05 1e-06 0 0 units box")
+    assert "prism" in s
+    s += ("create_atoms 1 single 0 0 0 units box\ncreate_atoms 1 single 5e-6 0 0 units box\n"
+          "set atom * diameter 4e-6 density 7500\nfix mag all mr/magnetize field 0 0 7958\n"
+          "pair_style mr/dipole halo yes\npair_coeff * *\nrun 0\n")
+    run = run_lmp(s, tmp_path, check=False)
+    assert "halo yes needs an orthogonal box" in run.error_message(), run.output[-1500:]
