@@ -33,14 +33,14 @@ import mrbench as mb  # noqa: E402
 DT = 2e-10
 
 
-def int_list(text, option):
-    """'10,20' -> [10, 20]; an error naming the option otherwise."""
+def int_list(ap, text, option):
+    """'10,20' -> [10, 20]; an argparse error naming the option otherwise."""
     try:
         out = [int(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        sys.exit(f"run_speed.py: {option} takes a comma list of integers, got '{text}'")
+        ap.error(f"{option} takes a comma list of integers, got '{text}'")
     if any(k < 1 for k in out):
-        sys.exit(f"run_speed.py: {option} values must be >= 1, got '{text}'")
+        ap.error(f"{option} values must be >= 1, got '{text}'")
     return out
 
 
@@ -61,6 +61,8 @@ def main():
                     help="comma list of k also run with 'every k halo no' (LIGGGHTS' ghosts out "
                          "to the cutoff instead of the pair's own halo, which every k > 1 takes)")
     a = ap.parse_args()
+    every = int_list(ap, a.every, "--every")
+    ghost_every = int_list(ap, a.ghost_every, "--ghost-every")
 
     wd = Path(a.workdir)
     wd.mkdir(parents=True, exist_ok=True)
@@ -89,12 +91,12 @@ def main():
             cases.append((f"{magn} np{np_}", "lig",
                           mb.liggghts_deck("../data.sus", n, dt=DT, magnetism=magn,
                                            cutoff=a.cutoff), np_, n))
-        for k in int_list(a.every, "--every"):
+        for k in every:
             cases.append((f"external every{k} np{np_}", "lig",
                           mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
                                            cutoff=a.cutoff, pair_extra=f"every {k}"),
                           np_, a.steps))
-        for k in int_list(a.ghost_every, "--ghost-every"):
+        for k in ghost_every:
             cases.append((f"external every{k} halo no np{np_}", "lig",
                           mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
                                            cutoff=a.cutoff, pair_extra=f"every {k} halo no"),

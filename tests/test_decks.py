@@ -74,6 +74,8 @@ def test_study_cases_rejects_bad_cases(tmp_path, args, words):
     ("stress_pareto.py", ["/tmp/x"], ["'/tmp/x'", "DIR:REF[:LABEL]"]),
     ("pair_builds.py", ["nobinary"], ["'nobinary'", "NAME=BINARY"]),
     ("pair_builds.py", ["a=/no/such/file"], ["'a=/no/such/file'", "existing binary"]),
+    ("run_speed.py", ["--every", "10,x"], ["--every", "'10,x'"]),
+    ("run_speed.py", ["--ghost-every", "0"], ["--ghost-every", "'0'", ">= 1"]),
 ])
 def test_benchmark_scripts_reject_bad_arguments(script, args, words):
     r = subprocess.run(["/usr/bin/python3", str(ROOT / "benchmarks" / script)] + args,
