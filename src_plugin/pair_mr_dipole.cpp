@@ -128,7 +128,8 @@ void PairMRDipole::init_style()
   // auto takes it where the per-step ghost traffic is not paid for by an
   // evaluation every step.
   bool local = false;
-  for (size_t k = 0; k < fix_magnetize_.size(); ++k) local = local || fix_magnetize_[k]->local_mode();
+  for (size_t k = 0; k < fix_magnetize_.size(); ++k)
+    local = local || fix_magnetize_[k]->local_mode();
   if (halo_mode_ == HALO_YES && local)
     MR_FAIL(lmp, "%s: halo yes cannot serve fix mr/magnetize mode local (its local field needs "
             "LIGGGHTS' ghost atoms out to the cutoff): use halo no or auto", STYLE);
@@ -344,8 +345,8 @@ void PairMRDipole::pack_atoms(const double *h)
 }
 
 // The partners of i (position and radius xi) inside the cutoff with a nonzero
-// moment (aligned: or a zero one; branch-free: every candidate is written, the count advances only for
-// real ones), gathered into the first columns of the batch: the accumulator
+// moment (aligned: or a zero one; branch-free: every candidate is written, the
+// count advances only for real ones), gathered into the first columns of the batch: the accumulator
 // row bj (the partner's index j, or with MAPPED its halo entry's row), dx dy dz
 // sigma and m_j.h (ALIGNED: all moments along h, so m_j.h = 0 means m_j = 0)
 // or m_j, so that the kernel loops read contiguous memory.
@@ -546,7 +547,7 @@ bool PairMRDipole::halo_list_valid() const
 
 // The periodic images of the gathered atoms within reach of this subdomain,
 // and each owned atom's partners among them.
-void PairMRDipole::build_halo_list()
+void PairMRDipole::build_halo_list(const double *h)
 {
   const int nlocal = atom->nlocal, me = comm->me;
   // region: the subdomain and the owned atoms (which may have left it since
@@ -596,8 +597,8 @@ void PairMRDipole::build_halo_list()
   for (int d = 0; d < 3; ++d) bins.n[d] = nbin[d], bins.lo[d] = lo[d], bins.inv[d] = binv[d];
   const int nbins = nbin[0] * nbin[1] * nbin[2];
 
-  hg_.clear(), hshift_.clear(), hcode_.clear();
-  std::vector<int> ebin;
+  hg_.clear(), hshift_.clear();
+  std::vector<int> ebin, hcode;  // image code: antisymmetric in the shift
   for (int g = 0; g < ntotal_; ++g) {
     const double *r = &recvbuf_[HREC * (size_t)g];
     for (int sx = -nimg[0]; sx <= nimg[0]; ++sx)
@@ -611,7 +612,7 @@ void PairMRDipole::build_halo_list()
           int b[3];
           hg_.push_back(g);
           hshift_.insert(hshift_.end(), s, s + 3);
-          hcode_.push_back((sx * base + sy) * base + sz);
+          hcode.push_back((sx * base + sy) * base + sz);
           ebin.push_back(bins.of(p, b));
         }
   }
@@ -620,7 +621,7 @@ void PairMRDipole::build_halo_list()
   hrow_.resize(nh);
   for (int e = 0; e < nh; ++e)
     hrow_[e] = (hg_[e] >= mine0 && hg_[e] < mine1) ? sent_local_[hg_[e] - mine0] : nlocal;
-  update_halo(0);
+  update_halo(h);
 
   // entries sorted by bin
   std::vector<int> start(nbins + 1, 0), order(nh);
@@ -652,7 +653,8 @@ void PairMRDipole::build_halo_list()
             const double *xj = xs + 4 * e;
             const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
             const double rl = cutf * (radius[i] + xj[3]) + skin;
-            const bool keep = hrow_[e] == nlocal || hg_[e] > gi || (hg_[e] == gi && hcode_[e] > 0);
+            const bool keep =
+                hrow_[e] == nlocal || hg_[e] > gi || (hg_[e] == gi && hcode[e] > 0);
             if (keep && dx * dx + dy * dy + dz * dz < rl * rl && interacts(i, hg_[e]))
               hlist_.push_back(e);
           }
@@ -709,8 +711,8 @@ void PairMRDipole::update_halo(const double *h)
 void PairMRDipole::evaluate_halo(const double *h)
 {
   gather_all();
-  if (!halo_list_valid()) build_halo_list();
-  update_halo(h);
+  if (halo_list_valid()) update_halo(h);
+  else build_halo_list(h);
   double **x = atom->x;
   double **mom = fix_moment_->array_atom;
   const double *radius = atom->radius;

@@ -69,13 +69,14 @@ class PairMRDipole : public Pair {
   double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
   // own halo: the gathered magnetic atoms of all ranks (HREC doubles each: x y z
-  // R m tag type mask molecule) and their periodic images within reach of this subdomain (entries:
-  // gathered index, shift, image code, accumulator row), with each owned atom's
-  // partner entries (CSR) and the gathered positions and tags at the list's build
+  // R m tag type mask molecule) and their periodic images within reach of this
+  // rank's atoms (entries: gathered index, shift, accumulator row), with each
+  // owned atom's partner entries (CSR) and the gathered positions and tags at
+  // the list's build
   enum { HREC = 11 };
   std::vector<double> sendbuf_, recvbuf_, hshift_, hx0_;
   std::vector<int> counts_, displs_, sent_local_, gidx_;  // gidx_: owned atom -> gathered index
-  std::vector<int> hg_, hcode_, hrow_, hfirst_, hlist_;
+  std::vector<int> hg_, hrow_, hfirst_, hlist_;
   int ntotal_;
   bigint hbuilt_;  // step the halo list was built, -1: none
 
@@ -90,7 +91,7 @@ class PairMRDipole : public Pair {
   void evaluate(const double *h);
   void gather_all();
   bool halo_list_valid() const;
-  void build_halo_list();
+  void build_halo_list(const double *h);
   bool interacts(int i, int g) const;
   void update_halo(const double *h);
   void evaluate_halo(const double *h);
