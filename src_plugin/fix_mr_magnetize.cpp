@@ -191,6 +191,7 @@ void FixMRMagnetize::init()
 // rc = cutoff_factor * R_max >> 2 R. Comm::setup takes cutghost >= this value
 // + skin, so 2 rc makes the slab rc + skin + r_i: every partner within the
 // neighbor cutoff of a face is a ghost, on every side (newton on and off).
+// With the pair's own halo (pair mr/dipole halo) contact-range ghosts suffice.
 double FixMRMagnetize::extend_cut_ghost()
 {
   PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
