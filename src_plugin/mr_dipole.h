@@ -7,9 +7,9 @@
 
 #include <cmath>
 
-namespace MR {
+#include "mr_constants.h"
 
-const double MU0_OVER_4PI = 1.0e-7;  // mu0 / (4 pi), T m / A
+namespace MR {
 
 inline double dot3(const double *a, const double *b)
 {
@@ -64,7 +64,7 @@ inline void add_dipole_H(const double *del, double rsq, const double *m, double 
   const double rinv = 1.0 / r;
   const double e[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
   const double reval = r > rmin ? r : rmin;
-  const double pre = 1.0 / (4.0 * 3.14159265358979323846 * reval * reval * reval);
+  const double pre = 1.0 / (4.0 * PI * reval * reval * reval);
   const double me = 3.0 * dot3(m, e);
   for (int k = 0; k < 3; ++k) H[k] += pre * (me * e[k] - m[k]);
 }

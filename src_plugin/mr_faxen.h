@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "mr_constants.h"
+
 namespace MR {
 
 // v_f(z) = vlo + (vhi - vlo) (z - zlo) / (zhi - zlo);
@@ -30,10 +32,10 @@ struct CouetteFlow {
   }
 };
 
-inline double stokes_drag_coeff(double eta, double R) { return 6.0 * 3.14159265358979323846 * eta * R; }
+inline double stokes_drag_coeff(double eta, double R) { return 6.0 * PI * eta * R; }
 inline double rotational_drag_coeff(double eta, double R)
 {
-  return 8.0 * 3.14159265358979323846 * eta * R * R * R;
+  return 8.0 * PI * eta * R * R * R;
 }
 
 // phi(h) = (1 - exp(-h)) / h, accurate for small h.

@@ -4,10 +4,9 @@
 #ifndef MR_MAGNETIZATION_H
 #define MR_MAGNETIZATION_H
 
-namespace MR {
+#include "mr_constants.h"
 
-const double MU0 = 4.0e-7 * 3.14159265358979323846;  // T m / A
-const double FOUR_THIRDS_PI = 4.0 / 3.0 * 3.14159265358979323846;
+namespace MR {
 
 // The three-domain initial magnetization curve of MODEL.md section 5, with the
 // corrected signs of b0, b2 and c_-1. Domain limits H1, H2 are computed once.
