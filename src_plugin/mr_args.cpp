@@ -10,6 +10,7 @@
 #include "error.h"
 #include "input.h"
 #include "lammps.h"
+#include "update.h"
 #include "variable.h"
 
 using namespace LAMMPS_NS;
@@ -25,6 +26,14 @@ void fail(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
   va_end(ap);
   lmp->error->all(file, line, msg);
   abort();  // error->all does not return
+}
+
+void require_si_units(LAMMPS *lmp, const char *style)
+{
+  const char *u = lmp->update->unit_style;
+  if (!u || strcmp(u, "si") != 0)
+    MR_FAIL(lmp, "%s needs 'units si' (its constants are SI), got 'units %s'", style,
+            u ? u : "(none)");
 }
 
 const char *value_of(LAMMPS *lmp, const char *style, int narg, char **arg, int iarg, int offset)

@@ -20,6 +20,8 @@ const char *value_of(LAMMPS_NS::LAMMPS *lmp, const char *style, int narg, char *
 
 double parse_number(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
 int parse_int(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+// The constants of the mr/ styles are SI: any other `units` is an error naming it.
+void require_si_units(LAMMPS_NS::LAMMPS *lmp, const char *style);
 bool parse_yes_no(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
 
 // A value that is a number or v_name (an equal-style variable, evaluated when
