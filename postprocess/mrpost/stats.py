@@ -29,6 +29,15 @@ autocorrelation rho (the test has limited power); the reported SE is multiplied 
 sqrt((1+rho)/(1-rho)) with rho clipped to [0, 0.5] (block means treated as AR(1)). On AR(1)
 data with phi = 0.9 this removes the ~7 % low bias of the bare plateau value.
 
+Trend — the kept part is tested for a linear drift (:func:`trend`): a least-squares line
+through the means of blocks of the plateau's size, slope t-test with n_blocks - 2 degrees of
+freedom at ``trend_alpha`` (default 0.01), the slope error widened by the same
+sqrt((1+rho)/(1-rho)) factor. :attr:`SteadyResult.steady` is true only when the MSER minimum
+lies in the searched range, the blocking plateau was found and the kept part has no
+significant trend. This is the one steady-state estimator of the project: the sweep's CSV,
+``mrpost stress``/``flowcurve`` and the report all take their value and error bar from
+:func:`steady_state`; :func:`mrpost.contract.status_of` turns its result into a status.
+
 Paper-style averages — the paper samples every 1000 steps and quotes the mean of the last
 500 samples; :func:`moving_average` (trailing window) and :func:`tail_mean` reproduce the
 100/250/500-sample versions for comparison.
@@ -191,6 +200,50 @@ def tail_mean(y, n: int) -> float:
 
 
 @dataclass
+class TrendResult:
+    slope: float  # per sample
+    slope_err: float
+    t: float  # slope / slope_err
+    p_value: float  # two-sided, Student t with n_blocks - 2 dof
+    n_blocks: int
+    block_size: int
+    alpha: float
+    significant: bool  # p_value < alpha: the kept part drifts
+
+
+def trend(y, block_size: int = 1, alpha: float = 0.01, min_blocks: int = 8,
+          rho: float = 0.0) -> TrendResult:
+    """Test the series ``y`` for a linear drift: least-squares line through its means of
+    ``block_size`` consecutive samples (the blocking plateau's size, so that the block means
+    are nearly uncorrelated), slope t-test with n_blocks - 2 degrees of freedom. The block
+    size is reduced if needed to keep ``min_blocks`` blocks. ``rho``: the block means' residual
+    lag-1 correlation (clipped to [0, 0.5]); the slope's error is widened by
+    sqrt((1+rho)/(1-rho)) as the blocking SE is. With fewer than 4 blocks nothing can be said
+    (p = NaN, not significant)."""
+    y = np.asarray(y, float)
+    bs = max(1, min(int(block_size), len(y) // max(min_blocks, 1)))
+    n = len(y) // bs
+    if n < 4:
+        return TrendResult(float("nan"), float("nan"), float("nan"), float("nan"), n, bs,
+                           alpha, False)
+    Y = y[len(y) - n * bs:].reshape(n, bs).mean(axis=1)  # drop the oldest remainder
+    x = (np.arange(n) + 0.5) * bs
+    xc = x - x.mean()
+    sxx = float(np.sum(xc * xc))
+    slope = float(np.sum(xc * (Y - Y.mean())) / sxx)
+    r = Y - Y.mean() - slope * xc
+    s2 = float(np.sum(r * r)) / (n - 2)
+    rho = min(max(rho, 0.0), 0.5)
+    se = math.sqrt(s2 / sxx * (1.0 + rho) / (1.0 - rho))
+    if se > 0:
+        tt = slope / se
+        p = float(2.0 * _sst.t.sf(abs(tt), n - 2))
+    else:
+        tt, p = (0.0, 1.0) if slope == 0 else (math.copysign(math.inf, slope), 0.0)
+    return TrendResult(slope, se, float(tt), p, n, bs, alpha, bool(p < alpha))
+
+
+@dataclass
 class SteadyResult:
     mean: float
     err: float
@@ -204,15 +257,26 @@ class SteadyResult:
     tau_int: float
     paper: dict = field(default_factory=dict)  # {100: mean of last 100, ...}
     blocking: Optional[BlockingResult] = None
+    trend: Optional["TrendResult"] = None
+
+    @property
+    def steady(self) -> bool:
+        """Every check passed: MSER minimum inside the searched range, blocking plateau
+        found, and no significant trend in the kept part."""
+        return bool(self.converged and self.transient_ok
+                    and (self.trend is None or not self.trend.significant))
 
     def to_dict(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k not in ("blocking", "paper")}
         d["paper"] = {str(k): v for k, v in self.paper.items()}
+        d["trend"] = asdict(self.trend) if self.trend is not None else None
+        d["steady"] = self.steady
         return d
 
 
 def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_blocks: int = 8,
-                 transient: Optional[int] = None, windows: Sequence[int] = PAPER_WINDOWS) -> SteadyResult:
+                 transient: Optional[int] = None, windows: Sequence[int] = PAPER_WINDOWS,
+                 trend_alpha: float = 0.01) -> SteadyResult:
     """Steady value of ``y`` with an error bar.
 
     Drops the transient found by MSER-``batch`` (or ``transient`` samples if given), then
@@ -235,6 +299,8 @@ def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_block
         n0, ok = int(transient), True
     tail = y[n0:]
     b = blocking(tail, min_blocks=min_blocks)
+    tr = trend(tail, block_size=b.block_size, alpha=trend_alpha, min_blocks=min_blocks,
+               rho=b.rho)
     if t is not None:
         t = np.asarray(t, float)
         t_tr = float(t[n0]) if n0 < len(t) else float("nan")
@@ -243,7 +309,7 @@ def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_block
     paper = {int(w): tail_mean(y, w) for w in windows}
     return SteadyResult(mean=b.mean, err=b.sem, n_samples=len(tail), n_transient=n0, t_transient=t_tr,
                         block_size=b.block_size, n_blocks=b.n_blocks, converged=b.converged,
-                        transient_ok=ok, tau_int=b.tau_int, paper=paper, blocking=b)
+                        transient_ok=ok, tau_int=b.tau_int, paper=paper, blocking=b, trend=tr)
 
 
 def ar1(n: int, phi: float, sigma_x: float = 1.0, mean: float = 0.0, seed=None) -> np.ndarray:

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from mrpost.stats import ar1, ar1_sem, blocking, moving_average, mser, steady_state, tail_mean
+from mrpost.stats import (ar1, ar1_sem, blocking, moving_average, mser, steady_state, tail_mean,
+                          trend)
 
 
 def test_blocking_ar1_matches_analytic():
@@ -76,3 +77,36 @@ def test_moving_averages():
     assert tail_mean(y, 4) == pytest.approx(7.5)
     r = steady_state(ar1(3000, 0.5, 1.0, seed=2) + 5.0)
     assert set(r.paper) == {100, 250, 500}
+
+
+def test_rising_series_is_not_steady():
+    """A steadily rising series (issue 11 #3): with the transient cut given (so MSER cannot
+    object) the trend test on the kept part says no, for every seed; with MSER it says no too."""
+    n = 2000
+    ramp = 4.0 * np.arange(n) / n            # 4 sigma over the run, AR(1) noise phi = 0.5
+    for seed in range(20):
+        y = ar1(n, 0.5, 1.0, seed=seed) + ramp
+        r = steady_state(y, transient=0)
+        assert r.transient_ok and r.trend.significant and not r.steady, (seed, r.trend)
+        assert r.trend.slope == pytest.approx(4.0 / n, rel=0.35)
+        assert not steady_state(y).steady
+
+
+def test_stationary_series_is_steady():
+    """Stationary AR(1) (phi = 0.9, the correlated case): the trend test at alpha = 0.01 fires
+    on at most 4 of 100 seeds (expected 1; P(> 4) ~ 0.003), and most series are steady."""
+    fired = steady = 0
+    for seed in range(100):
+        r = steady_state(ar1(2000, 0.9, 1.0, seed=100 + seed))
+        fired += r.trend.significant
+        steady += r.steady
+    assert fired <= 4, fired
+    assert steady >= 90, steady
+
+
+def test_trend_slope_and_too_few_blocks():
+    x = np.arange(64, dtype=float)
+    tr = trend(2.0 + 0.5 * x + np.random.default_rng(0).normal(0, 0.1, 64), block_size=4)
+    assert tr.slope == pytest.approx(0.5, rel=1e-2) and tr.significant and tr.n_blocks == 16
+    tr = trend(np.ones(3), block_size=1)
+    assert tr.n_blocks == 3 and not tr.significant and np.isnan(tr.p_value)
