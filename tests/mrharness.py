@@ -11,19 +11,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mrpost import runner
+
 ROOT = Path(__file__).resolve().parent.parent
 BINARY = Path(os.environ.get("MR_LIGGGHTS", ROOT / "build" / "liggghts-mr")).resolve()
-MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
+thermo_blocks = runner.thermo_blocks
 
 
 class Run:
-    """Result of one liggghts-mr run."""
+    """Result of one liggghts-mr run (output captured)."""
 
-    def __init__(self, proc, workdir):
-        self.returncode = proc.returncode
-        self.stdout = proc.stdout
-        self.stderr = proc.stderr
-        self.dir = Path(workdir)
+    def __init__(self, result):
+        self.returncode = result.returncode
+        self.stdout = result.stdout
+        self.stderr = result.stderr
+        self.dir = Path(result.dir)
 
     @property
     def output(self):
@@ -31,8 +33,7 @@ class Run:
 
     def error_message(self):
         """The text of the first 'ERROR' line LIGGGHTS printed, or ''."""
-        m = re.search(r"ERROR(?: on proc \d+)?: (.*)", self.output)
-        return m.group(1) if m else ""
+        return runner.error_message(self.output)
 
     def warnings(self):
         return re.findall(r"WARNING: (.*)", self.output)
@@ -44,44 +45,17 @@ class Run:
         return blocks[-1]
 
 
-def thermo_blocks(output):
-    """Every thermo block of a LIGGGHTS log, as dicts column -> array."""
-    lines = output.splitlines()
-    blocks = []
-    for k, line in enumerate(lines):
-        if line.split()[:1] != ["Step"]:
-            continue
-        names = line.split()
-        rows = []
-        for row in lines[k + 1:]:
-            parts = row.split()
-            if len(parts) != len(names):
-                break
-            try:
-                rows.append([float(p) for p in parts])
-            except ValueError:
-                break
-        data = np.array(rows).reshape(len(rows), len(names))
-        blocks.append({n: data[:, i] for i, n in enumerate(names)})
-    return blocks
-
-
 def run_lmp(script, workdir, np_=1, variables=None, timeout=600, check=True):
     """Write `script` to workdir/in.test and run it (np_ > 1: under mpirun)."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     (workdir / "in.test").write_text(script)
     # line-buffered: error->one ends in MPI_Abort, which would drop a full buffer
-    cmd = ["stdbuf", "-oL", str(BINARY), "-in", "in.test", "-log", "log.liggghts"]
-    for k, v in (variables or {}).items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        cmd = MPIRUN + ["-np", str(np_)] + cmd
-    # errors="replace": LIGGGHTS 3.8's Error::all sometimes prints a "tip" through a
-    # dangling pointer, i.e. stray bytes after the ERROR line
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, errors="replace",
-                          timeout=timeout)
-    run = Run(proc, workdir)
+    cmd = runner.liggghts_command(BINARY, "in.test", variables, np_=np_, line_buffered=True)
+    res = runner.run(cmd, workdir, timeout=timeout)
+    if res.timed_out:
+        raise subprocess.TimeoutExpired(cmd, timeout)
+    run = Run(res)
     if check and run.returncode != 0:
         raise AssertionError(f"liggghts-mr failed ({run.returncode}):\n{run.output[-3000:]}")
     return run
