@@ -53,6 +53,19 @@ def _add_stress_cols(p):
     p.add_argument("--time-column", default="time", help="time column (default time; falls back to TimeStep)")
 
 
+def _add_vtk_opts(p):
+    p.add_argument("--box", type=float, nargs=6, metavar=("XLO", "XHI", "YLO", "YHI", "ZLO", "ZHI"),
+                   default=None, help="VTK input: box bounds (m) when the boundingBox file is missing")
+    p.add_argument("--boundary", default=None,
+                   help="VTK input: boundary flags, e.g. 'p f f' (default: the run's log.liggghts)")
+
+
+def _vtk_kw(a) -> dict:
+    box = getattr(a, "box", None)
+    return dict(box=np.reshape(box, (3, 2)) if box is not None else None,
+                boundary=getattr(a, "boundary", None))
+
+
 def _add_chain_opts(p):
     p.add_argument("--tol", type=float, default=0.05, help="contact tolerance: |r_ij| <= (R_i+R_j)(1+tol) (default 0.05)")
     p.add_argument("--types", type=int, nargs="+", default=[TYPE_PARTICLE], help="MR particle atom types (default 1)")
@@ -63,6 +76,7 @@ def _add_chain_opts(p):
     p.add_argument("--start", type=int, default=0, help="first frame index")
     p.add_argument("--stop", type=int, default=None, help="stop before this frame index")
     p.add_argument("--every", type=int, default=1, help="use every n-th frame")
+    _add_vtk_opts(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -73,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("info", help="frames, columns and box of a dump; columns of an ave/time table")
     p.add_argument("files", nargs="+")
+    _add_vtk_opts(p)
 
     p = sub.add_parser("stress", help="stress time series -> steady value with error bar (MSER-5 + blocking)")
     p.add_argument("table", help="fix ave/time file (e.g. stress.txt) or a run folder")
@@ -139,9 +154,13 @@ def _time(tab, name):
 def cmd_info(a):
     for f in a.files:
         ext = os.path.splitext(f)[1].lower()
-        if ext in (".vtk", ".vtp", ".vtu", ".vtm"):
-            fr = _io.read_vtk(f)
-            print(f"{f}: VTK, {fr.natoms} points, timestep {fr.timestep}\n  columns: {' '.join(fr.columns)}")
+        if ext in _io.VTK_EXTENSIONS:
+            if _io.is_box_file(f):
+                print(f"{f}: VTK bounding-box file: {_io.read_box_file(f).tolist()}")
+                continue
+            fr = _io.read_vtk(f, **_vtk_kw(a))
+            print(f"{f}: VTK, {fr.natoms} points, timestep {fr.timestep}, boundary "
+                  f"{' '.join(fr.boundary)}\n  box: {fr.box.tolist()}\n  columns: {' '.join(fr.columns)}")
             continue
         try:
             frames = _io.iter_dump(f, columns=["id"], sort=False)
@@ -174,6 +193,10 @@ def cmd_stress(a):
         print(f"  transient        {res.n_transient} samples dropped (MSER-{a.batch}), t = {res.t_transient:.6g}"
               f"{'' if res.transient_ok else '  WARNING: no steady state in the first half'}")
         print(f"  samples used     {res.n_samples}, tau_int ≈ {res.tau_int:.3g} samples")
+        tr = res.trend
+        print(f"  trend            slope {tr.slope:.3g} per sample, p = {tr.p_value:.2g}"
+              f"{'  WARNING: the kept part drifts' if tr.significant else ''}")
+        print(f"  steady state     {'yes' if res.steady else 'NO'}")
         for w, v in res.paper.items():
             print(f"  last {w:>4d} mean   {v:.6g}")
     if a.plot:
@@ -223,7 +246,7 @@ def cmd_flowcurve(a, progress):
 
 def _chain_rows(a, files, progress):
     from .chains import chain_time_series
-    frames = _io.iter_frames(files, start=a.start, stop=a.stop, every=a.every)
+    frames = _io.iter_frames(files, start=a.start, stop=a.stop, every=a.every, **_vtk_kw(a))
     return chain_time_series(frames, progress=progress, tol=a.tol, particle_types=a.types,
                              lower_type=a.lower_type, upper_type=a.upper_type, z_lo=a.z_lo, z_hi=a.z_hi)
 
@@ -280,8 +303,8 @@ def cmd_figures(a, progress):
         from .chains import analyse_frame
         for f in a.inputs:
             ext = os.path.splitext(f)[1].lower()
-            if ext in (".vtk", ".vtp", ".vtu", ".vtm"):
-                fr = _io.read_vtk(f)
+            if ext in _io.VTK_EXTENSIONS:
+                fr = _io.read_vtk(f, **_vtk_kw(a))
             elif a.frame < 0:
                 from collections import deque
                 dq = deque(_io.iter_dump(f), maxlen=-a.frame)

@@ -1,10 +1,10 @@
-"""Physical constants and project defaults (SI units, see MODEL.md)."""
+"""Physical constants and project defaults (SI units, see doc/model.md)."""
 
 import math
 
 #: vacuum permeability, T m / A
 MU0 = 4.0e-7 * math.pi
-#: saturation magnetization of the iron particles, A/m (MODEL.md §5). The paper's field
+#: saturation magnetization of the iron particles, A/m (doc/model.md §5). The paper's field
 #: (mu0 H_ext = 0.01 T, no demagnetization) gives M = 0.998 M_SAT.
 M_SAT = 1.273e6
 #: carrier viscosity (water), Pa s

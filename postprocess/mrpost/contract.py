@@ -218,9 +218,9 @@ def sweep_row(run: str, field: str, V: float, Lz: float, gamma_dot: Optional[flo
             status = status_of(result)
     status = check_status(status if status is not None else "pending")
     nb = "" if not _finite(n_blocks) else str(int(n_blocks))
-    return dict(run=run, field=field, V=_fmt(V, ".6g"), Lz=_fmt(Lz, ".6g"),
-                gamma_dot=_fmt(gamma_dot, ".6g"), tau=_fmt(tau, ".6g"),
-                tau_err=_fmt(tau_err, ".3g"), n_blocks=nb, t_transient=_fmt(t_transient, ".4g"),
+    return dict(run=run, field=field, V=_fmt(V, ".10g"), Lz=_fmt(Lz, ".10g"),
+                gamma_dot=_fmt(gamma_dot, ".10g"), tau=_fmt(tau, ".10g"),
+                tau_err=_fmt(tau_err, ".4g"), n_blocks=nb, t_transient=_fmt(t_transient, ".6g"),
                 status=status)
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import base64
 import io as _pyio
 import os
+import warnings
 from typing import List, Optional, Sequence
 
 import matplotlib
@@ -237,7 +238,10 @@ def plot_snapshot(frame, particle_types: Sequence[int] = (TYPE_PARTICLE,), lower
     if arrows:
         try:
             mom = frame.moments(moment_fix)
-        except KeyError:
+        except KeyError as exc:
+            if moment_fix is not None:  # asked for by name: say it is not there
+                raise
+            warnings.warn(f"snapshot without moment arrows: {exc.args[0]}")
             mom = None
         if mom is not None and pmask.any():
             mm = mom[pmask]

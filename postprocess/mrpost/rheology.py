@@ -7,7 +7,7 @@
   ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given).
 * Off-state viscosity: eta_off from tau_off = eta_off * gamma_dot (weighted, through the
   origin), and the effective viscosity tau/gamma_dot of each point.
-* Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7) and relative stress
+* Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md) and relative stress
   tau* = tau_on / tau_off at the same shear rate, with propagated errors.
 """
 
@@ -24,7 +24,9 @@ from scipy.optimize import curve_fit
 from scipy import stats as _sst
 
 from .constants import MU0, M_SAT, ETA_WATER
-from . import io as _io
+from .contract import (RunPoint, field_label, find_run_folders, find_sweep_csv, is_run_folder,
+                       param_lookup, read_params, read_sweep_csv, status_of)
+from .tables import read_ave_time
 from .stats import steady_state
 
 
@@ -166,7 +168,7 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
 
 
 def mason_number(gamma_dot, eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0):
-    """Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7). M in A/m (default M_sat; the
+    """Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md). M in A/m (default M_sat; the
     paper's field gives M = 0.998 M_sat)."""
     return eta_f * np.asarray(gamma_dot, float) / (MU0 * mu_r * M * M)
 
@@ -189,17 +191,22 @@ def relative_stress(tau_on, tau_on_err, tau_off, tau_off_err):
 
 
 def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "time",
-                          stress_name: str = "stress.txt", **steady_kw) -> _io.RunPoint:
-    """Steady stress of one run folder (``params.json`` + ``stress.txt``)."""
+                          stress_name: str = "stress.txt", **steady_kw) -> RunPoint:
+    """Steady stress of one run folder (``params.json`` + ``stress.txt``) by the one estimator,
+    :func:`mrpost.stats.steady_state`; its status from :func:`mrpost.contract.status_of`
+    (``short`` when the table has too few rows for an estimate)."""
     folder = os.fspath(folder)
-    params = _io.read_params(folder)
-    table = _io.read_ave_time(os.path.join(folder, stress_name))
+    params = read_params(folder)
+    table = read_ave_time(os.path.join(folder, stress_name))
     y = table[column]
     t = table[time_column] if time_column in table else None
-    res = steady_state(y, t=t, **steady_kw)
-    V = _io.param_lookup(params, "V", "vwall", "v_wall", "wall_speed")
-    Lz = _io.param_lookup(params, "Lz", "gap", "h")
-    gd = _io.param_lookup(params, "gamma_dot", "gdot", "shear_rate")
+    try:
+        res = steady_state(y, t=t, **steady_kw)
+    except ValueError:  # too few samples
+        res = None
+    V = param_lookup(params, "V", "vwall", "v_wall", "wall_speed")
+    Lz = param_lookup(params, "Lz", "gap", "h")
+    gd = param_lookup(params, "gamma_dot", "gdot", "shear_rate")
     if not isinstance(gd, float) or not np.isfinite(gd):
         if "gdot" in table:
             gd = float(np.nanmean(table["gdot"]))
@@ -208,50 +215,60 @@ def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "ti
         else:
             gd = float("nan")
     fld = None
-    for key in ("field", "field_on", "H_on"):
-        v = _io.param_lookup(params, key, default=None)
+    for key in ("field", "field_on", "H_on", "H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
+        v = param_lookup(params, key, default=None)
         if v is not None:
-            fld = _io._field_label(v)
+            fld = field_label(v)
             break
-    if fld is None:
-        for key in ("H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
-            v = _io.param_lookup(params, key, default=None)
-            if v is not None:
-                fld = _io._field_label(v)
-                break
-    if fld is None:
-        fld = "on"
-    status = "ok" if (res.converged and res.transient_ok) else "unconverged"
-    return _io.RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld,
-                        V=V if isinstance(V, float) else float("nan"),
-                        Lz=Lz if isinstance(Lz, float) else float("nan"), gamma_dot=float(gd),
-                        tau=res.mean, tau_err=res.err, n_blocks=res.n_blocks, t_transient=res.t_transient,
-                        status=status, params=params)
+    nan = float("nan")
+    return RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld or "on",
+                    V=V if isinstance(V, float) else nan,
+                    Lz=Lz if isinstance(Lz, float) else nan, gamma_dot=float(gd),
+                    tau=res.mean if res else nan, tau_err=res.err if res else nan,
+                    n_blocks=res.n_blocks if res else 0,
+                    t_transient=res.t_transient if res else nan,
+                    status=status_of(res), params=params)
 
 
-def collect_points(sources: Sequence, column: str = "tau_up", progress=None, **kw) -> List[_io.RunPoint]:
+#: statuses of a sweep row whose run folder holds a finished stress table to re-estimate
+_FINISHED = ("done", "unconverged", "short")
+
+
+def collect_points(sources: Sequence, column: str = "tau_up", progress=None,
+                   **kw) -> List[RunPoint]:
     """Flow-curve points from sweep CSVs, run folders or folders of run folders.
 
-    A folder holding a sweep CSV is read from the CSV (run folders below it then only add
-    their ``params.json``); otherwise each run folder is analysed with
-    :func:`point_from_run_folder`.
+    * a CSV file: its rows as written;
+    * a folder with a sweep CSV: the CSV is the plan (one point per row, failed and pending
+      rows as they are); every finished row whose run folder holds its stress table is
+      estimated again from that table with ``column`` (:func:`point_from_run_folder`), so the
+      value is the one estimator's and ``column`` is honoured;
+    * otherwise each run folder below the source is analysed with
+      :func:`point_from_run_folder`.
     """
-    pts: List[_io.RunPoint] = []
+    pts: List[RunPoint] = []
+    stress_name = kw.get("stress_name", "stress.txt")
     for src in sources:
         src = os.fspath(src)
         if os.path.isfile(src):
-            pts.extend(_io.read_sweep_csv(src))
+            pts.extend(read_sweep_csv(src))
             continue
-        csvp = _io.find_sweep_csv(src)
+        csvp = find_sweep_csv(src)
         if csvp is not None:
-            sub = _io.read_sweep_csv(csvp)
-            for p in sub:
+            rows = read_sweep_csv(csvp)
+            for i, p in enumerate(rows):
                 d = os.path.join(src, p.run)
-                if p.run and os.path.isdir(d):
-                    p.params = _io.read_params(d)
-            pts.extend(sub)
+                if p.status in _FINISHED and is_run_folder(d, stress_name):
+                    if progress:
+                        progress(f"[{i + 1}/{len(rows)}] {d}")
+                    q = point_from_run_folder(d, column=column, **kw)
+                    q.run, q.field = p.run, p.field or q.field
+                    p = q
+                elif p.run and os.path.isdir(d):
+                    p.params = read_params(d)
+                pts.append(p)
             continue
-        folders = _io.find_run_folders(src)
+        folders = find_run_folders(src, stress_name)
         if not folders:
             raise FileNotFoundError(f"{src}: neither a sweep CSV nor run folders (params.json + stress.txt)")
         for i, f in enumerate(folders):
@@ -263,8 +280,8 @@ def collect_points(sources: Sequence, column: str = "tau_up", progress=None, **k
 
 @dataclass
 class FlowCurve:
-    on: List[_io.RunPoint]
-    off: List[_io.RunPoint]
+    on: List[RunPoint]
+    off: List[RunPoint]
     fit_on: Optional[BinghamFit]
     fit_off: Optional[BinghamFit]
     newton_off: Optional[NewtonFit]
@@ -272,7 +289,7 @@ class FlowCurve:
     M: float
     mu_r: float
     pairs: List[dict]  # matched on/off points: gamma_dot, Ma, tau_star, tau_star_err
-    skipped: List[_io.RunPoint]
+    skipped: List[RunPoint]
 
     def to_dict(self) -> dict:
         def pl(ps):
@@ -289,12 +306,12 @@ def _arr(ps, name):
     return np.array([getattr(p, name) for p in ps], float)
 
 
-def flow_curve(points: Sequence[_io.RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
+def flow_curve(points: Sequence[RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
                carrier: bool = False, absolute_sigma: bool = True, rtol: float = 1e-6) -> FlowCurve:
     """Analyse a set of steady points: Bingham fits on/off, off-state viscosity, Ma, tau*.
 
     ``carrier``: add the carrier's own stress eta_f*gamma_dot to every tau before fitting
-    (the wall contact stress leaves it out, MODEL.md §7).
+    (the wall contact stress leaves it out, doc/model.md §7).
     """
     good = [p for p in points if p.ok]
     skipped = [p for p in points if not p.ok]

@@ -247,19 +247,22 @@ def loop_timings(text):
     return res
 
 
-_ERROR = re.compile(r"^\s*(ERROR(?: on proc \d+)?: .*)$", re.M)
+# at a line start, or after a helper's name ("mrcell_pack.py: ERROR: ..."); an echoed input
+# line (`if ... "print 'ERROR: ...'"`) is not an error
+_ERROR = re.compile(r"^\s*((?:[\w./-]+: )?ERROR(?: on proc \d+)?: .*)$", re.M)
 
 
 def error_lines(text):
     """The ERROR lines of a LIGGGHTS output or log (LIGGGHTS' own `ERROR: ...` and
-    `ERROR on proc N: ...`, and the decks' `print 'ERROR: ...'`), stripped."""
+    `ERROR on proc N: ...`, the decks' `print 'ERROR: ...'` and the deck helpers'
+    `NAME: ERROR: ...`), stripped."""
     return [m.group(1).strip() for m in _ERROR.finditer(text or "")]
 
 
 def error_message(text):
     """The message of the first ERROR line (without the `ERROR...: ` prefix), or ''."""
     lines = error_lines(text)
-    return lines[0].split(": ", 1)[1] if lines else ""
+    return re.split(r"ERROR(?: on proc \d+)?: ", lines[0], maxsplit=1)[1] if lines else ""
 
 
 def first_error(*texts):

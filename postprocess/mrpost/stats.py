@@ -310,19 +310,3 @@ def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_block
     return SteadyResult(mean=b.mean, err=b.sem, n_samples=len(tail), n_transient=n0, t_transient=t_tr,
                         block_size=b.block_size, n_blocks=b.n_blocks, converged=b.converged,
                         transient_ok=ok, tau_int=b.tau_int, paper=paper, blocking=b, trend=tr)
-
-
-def ar1(n: int, phi: float, sigma_x: float = 1.0, mean: float = 0.0, seed=None) -> np.ndarray:
-    """AR(1) series x_t = phi x_{t-1} + e_t with stationary std ``sigma_x`` (for tests/demos)."""
-    rng = np.random.default_rng(seed)
-    from scipy.signal import lfilter
-    se = sigma_x * math.sqrt(1.0 - phi * phi)
-    e = rng.normal(0.0, se, n)
-    e[0] = rng.normal(0.0, sigma_x)  # start in the stationary distribution
-    x = lfilter([1.0], [1.0, -phi], e)
-    return x + mean
-
-
-def ar1_sem(n: int, phi: float, sigma_x: float = 1.0) -> float:
-    """Asymptotic standard error of the mean of an AR(1) series: sigma_x sqrt((1+phi)/((1-phi) n))."""
-    return sigma_x * math.sqrt((1.0 + phi) / ((1.0 - phi) * n))

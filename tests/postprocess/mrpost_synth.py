@@ -2,6 +2,7 @@
 cannot clash with other test helpers on sys.path."""
 
 import json
+import math
 import os
 import sys
 
@@ -15,7 +16,6 @@ except ImportError:  # pragma: no cover
     sys.path.insert(0, os.path.abspath(PKG))
 
 from mrpost import io as mio  # noqa: E402
-from mrpost.stats import ar1  # noqa: E402
 
 R_P = 2e-6  # MR particle radius
 R_W = 2.5e-6  # wall sphere radius
@@ -27,8 +27,34 @@ LZ = 69.6e-6
 SPEEDS = [0.07, 0.21, 0.35, 0.49]
 
 
+def ar1(n: int, phi: float, sigma_x: float = 1.0, mean: float = 0.0, seed=None) -> np.ndarray:
+    """AR(1) series x_t = phi x_{t-1} + e_t with stationary std ``sigma_x``."""
+    from scipy.signal import lfilter
+    rng = np.random.default_rng(seed)
+    se = sigma_x * math.sqrt(1.0 - phi * phi)
+    e = rng.normal(0.0, se, n)
+    e[0] = rng.normal(0.0, sigma_x)  # start in the stationary distribution
+    return lfilter([1.0], [1.0, -phi], e) + mean
+
+
+def ar1_sem(n: int, phi: float, sigma_x: float = 1.0) -> float:
+    """Asymptotic standard error of the mean of an AR(1) series: sigma_x sqrt((1+phi)/((1-phi) n))."""
+    return sigma_x * math.sqrt((1.0 + phi) / ((1.0 - phi) * n))
+
+
+def write_ave_time(path, names, data, fix_id="stress"):
+    """Write a table in ``fix ave/time`` layout."""
+    data = np.asarray(data, float)
+    with open(path, "w") as fh:
+        fh.write(f"# Time-averaged data for fix {fix_id}\n")
+        fh.write("# " + " ".join(names) + "\n")
+        for row in data:
+            fh.write(" ".join(str(int(v)) if i == 0 and names[0].lower() == "timestep" else f"{v:.10g}"
+                              for i, v in enumerate(row)) + "\n")
+
+
 def dump_text(frames, columns, boundary="pp ff ff"):
-    """Hand-written LAMMPS dump text (independent of mrpost.io.write_dump).
+    """Hand-written LAMMPS dump text (independent of mrpost's readers).
 
     frames: list of (timestep, box (3x2), dict column -> array)."""
     out = []
@@ -110,9 +136,9 @@ def make_sweep(root, seed=1, with_dump=True):
             with open(os.path.join(d, "params.json"), "w") as fh:
                 json.dump({"V": V, "Lz": LZ, "field": field, "H": 7957.7 if field == "on" else 0.0, "seed": k}, fh)
             cols, data = stress_series(tau, seed=100 + k, gdot=gd)
-            mio.write_ave_time(os.path.join(d, "stress.txt"), cols, data, fix_id="stress")
+            write_ave_time(os.path.join(d, "stress.txt"), cols, data, fix_id="stress")
             err = 0.02 * tau + 0.5
-            pts.append(mio.RunPoint(name, field, V, LZ, gd, tau + rng.normal(0, err), err, 16, 1.5e-4, "ok"))
+            pts.append(mio.RunPoint(name, field, V, LZ, gd, tau + rng.normal(0, err), err, 16, 1.5e-4, "done"))
             k += 1
     pts.append(mio.RunPoint("run_broken", "on", 0.6, LZ, 0.6 / LZ, float("nan"), float("nan"), 0, float("nan"), "failed"))
     mio.write_sweep_csv(os.path.join(root, "sweep.csv"), pts)

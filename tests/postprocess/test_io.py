@@ -35,7 +35,7 @@ def test_column_order_permutations_identical(tmp_path):
         p.write_text(dump_text(fr_shuf, cols))
         got = mio.read_dump(p)
         assert [f.timestep for f in got] == [0, 1000, 2000]
-        arrs = [f.as_array(DUMP_COLUMNS) for f in got]
+        arrs = [np.column_stack([f[c] for c in DUMP_COLUMNS]) for f in got]
         if ref is None:
             ref = arrs
             for f, (ts, box, data) in zip(got, frames):
@@ -145,8 +145,9 @@ def test_vtk_round_trip(tmp_path, ext):
     w.SetFileName(p)
     w.SetInputData(pd)
     assert w.Write() == 1
-    fr = mio.read_vtk(p)
-    assert fr.timestep == 2000
+    fr = mio.read_vtk(p, box=box, boundary="p f f")
+    assert fr.timestep == 2000 and fr.periodic == (True, False, False)
+    np.testing.assert_array_equal(fr.box, box)
     np.testing.assert_allclose(fr.positions, np.column_stack([data["x"], data["y"], data["z"]]), rtol=0, atol=0)
     np.testing.assert_array_equal(fr.radius, data["radius"])
     np.testing.assert_array_equal(fr.types, data["type"].astype(int))
@@ -219,7 +220,7 @@ def test_vtk_multiblock_with_box(tmp_path):
     w.SetFileName(p)
     w.SetInputData(mb)
     assert w.Write() == 1
-    fr = mio.read_vtk(p)
+    fr = mio.read_vtk(p, boundary="pp ff ff")
     assert fr.timestep == 500 and fr.natoms == len(data["x"])
     np.testing.assert_allclose(fr.box, box)
     np.testing.assert_array_equal(fr["z"], data["z"])

@@ -70,6 +70,9 @@ def test_error_lines_skip_echoed_input():
                      "rayleigh time (x.cpp:1)", "ERROR on proc 1: second (x.cpp:2)"]
     assert runner.error_message(LOG).startswith("Fix check/timestep/gran (id tsstop)")
     assert runner.error_message("no ERROR line") == ""
+    helper = "shell python mrcell_pack.py\nmrcell_pack.py: ERROR: --phi must be in [0, 0.5)\n"
+    assert runner.error_lines(helper) == ["mrcell_pack.py: ERROR: --phi must be in [0, 0.5)"]
+    assert runner.error_message(helper) == "--phi must be in [0, 0.5)"
     # stderr first; a crash without an ERROR line is still named
     assert runner.first_error("", "ERROR: in log") == "ERROR: in log"
     assert runner.first_error("ERROR: in stderr", "ERROR: in log") == "ERROR: in stderr"

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from mrpost.stats import (ar1, ar1_sem, blocking, moving_average, mser, steady_state, tail_mean,
-                          trend)
+from mrpost.stats import blocking, moving_average, mser, steady_state, tail_mean, trend
+from mrpost_synth import ar1, ar1_sem
 
 
 def test_blocking_ar1_matches_analytic():
