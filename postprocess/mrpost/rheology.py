@@ -1,10 +1,11 @@
 """Flow curves: steady stress per run, Bingham fit, off-state viscosity, Mason number, tau*.
 
-* Bingham fit tau = tau0 + eta0 * gamma_dot by weighted least squares
-  (``scipy.optimize.curve_fit`` with the per-point error bars as ``sigma``). With
+* Bingham fit tau = tau0 + eta0 * gamma_dot by weighted least squares (closed form, weights
+  1/tau_err^2): the one flow-curve fit of the project (the studies use it too). With
   ``absolute_sigma=True`` (default) the parameter covariance comes from the error bars
   themselves; chi^2/dof is reported so that inconsistent error bars are visible; with
-  ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given).
+  ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given),
+  with ``scale="birge"`` by max(1, chi^2/dof).
 * Off-state viscosity: eta_off from tau_off = eta_off * gamma_dot (weighted, through the
   origin), and the effective viscosity tau/gamma_dot of each point.
 * Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md) and relative stress
@@ -17,7 +18,7 @@ import math
 import os
 import warnings
 from dataclasses import dataclass, asdict
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Union
 
 import numpy as np
 from scipy.optimize import curve_fit
@@ -76,58 +77,71 @@ class BinghamFit:
         return d
 
 
-def _line(g, a, b):
-    return a + b * g
-
-
-def _point_sigma(tau_err, ok):
-    """The per-point errors of the points kept (``ok``) for a weighted fit: NaN or zero
-    entries replaced by the median of the positive ones; None if there are none."""
+def _point_sigma(tau_err, ok, missing: str = "median"):
+    """The per-point errors of the points kept (``ok``) for a weighted fit, and the mask of
+    those used: NaN or non-positive entries replaced by the median of the positive ones
+    (``missing="median"``) or their points dropped (``missing="drop"``); (None, all) if there
+    are no positive errors."""
+    n = int(np.sum(ok))
     if tau_err is None:
-        return None
+        return None, np.ones(n, bool)
     e = np.asarray(tau_err, float)[ok]
     pos = np.isfinite(e) & (e > 0)
     if not pos.any():
-        return None
-    return np.where(pos, e, np.median(e[pos]))
+        if missing == "drop":
+            raise ValueError("fit: no point has a positive error bar")
+        return None, np.ones(n, bool)
+    if missing == "drop":
+        return e[pos], pos
+    if missing != "median":
+        raise ValueError(f"fit: missing={missing!r}, expected 'median' or 'drop'")
+    return np.where(pos, e, np.median(e[pos])), np.ones(n, bool)
 
 
-def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True, scale: bool = False) -> BinghamFit:
-    """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot.
+def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True,
+                scale: Union[bool, str] = False, missing: str = "median") -> BinghamFit:
+    """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot, the project's one flow-curve
+    fit (closed form: cov = (A^T W A)^-1, W = diag(1/tau_err^2)).
 
-    ``tau_err``: per-point standard errors (NaN/zero entries are replaced by the median of the
-    positive ones). Without errors the fit is unweighted and the covariance is estimated from
-    the residuals.
+    ``tau_err``: per-point standard errors; points whose error is NaN or not positive get the
+    median of the positive ones (``missing="median"``) or are left out (``missing="drop"``).
+    Covariance: from the error bars (``absolute_sigma``, default); ``scale=True`` multiplies
+    it by chi^2/dof, ``scale="birge"`` by max(1, chi^2/dof) (inflate only when the scatter
+    exceeds the error bars). Without errors the fit is unweighted and the covariance is
+    estimated from the residuals. Two points give the exact line with propagated errors.
     """
     g = np.asarray(gamma_dot, float)
     t = np.asarray(tau, float)
     ok = np.isfinite(g) & np.isfinite(t)
-    g, t = g[ok], t[ok]
+    sigma, use = _point_sigma(tau_err, ok, missing)
+    g, t = g[ok][use], t[ok][use]
     if len(g) < 2:
         raise ValueError(f"bingham_fit: need at least 2 points, got {len(g)}")
     if len(np.unique(g)) < 2:
         raise ValueError("bingham_fit: need at least 2 distinct shear rates")
-    sigma = _point_sigma(tau_err, ok)
     weighted = sigma is not None
-    # linear model: initial guess from unweighted polyfit
-    b0, a0 = np.polyfit(g, t, 1)
-    if len(g) == 2:
-        # exact line; propagate errors analytically
-        popt = np.array([a0, b0])
-        if sigma is not None:
-            J = np.array([[g[1] / (g[1] - g[0]), -g[0] / (g[1] - g[0])], [-1 / (g[1] - g[0]), 1 / (g[1] - g[0])]])
-            cov = J @ np.diag(sigma ** 2) @ J.T
-        else:
-            cov = np.full((2, 2), np.nan)
-        chi2 = 0.0
+    w = 1.0 / sigma ** 2 if weighted else np.ones_like(g)
+    A = np.column_stack([np.ones_like(g), g])
+    cov0 = np.linalg.inv(A.T @ (A * w[:, None]))
+    popt = cov0 @ (A.T @ (w * t))
+    r = t - A @ popt
+    chi2 = float(np.sum(w * r * r))
+    dof = len(g) - 2
+    red = chi2 / dof if dof > 0 else float("nan")
+    if dof == 0:
+        cov = cov0 if weighted else np.full((2, 2), np.nan)
+    elif not weighted or not absolute_sigma or scale is True:
+        cov = cov0 * red
+    elif scale == "birge":
+        cov = cov0 * max(1.0, red)
+    elif scale is False:
+        cov = cov0
     else:
-        use_abs = weighted and absolute_sigma and not scale
-        popt, cov = curve_fit(_line, g, t, p0=[a0, b0], sigma=sigma, absolute_sigma=use_abs)
-        r = t - _line(g, *popt)
-        chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r ** 2))
+        raise ValueError(f"bingham_fit: scale={scale!r}, expected True, False or 'birge'")
     perr = np.sqrt(np.diag(cov))
-    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]), eta0_err=float(perr[1]),
-                      cov=np.asarray(cov, float), chi2=chi2, dof=len(g) - 2, n=len(g), weighted=weighted)
+    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]),
+                      eta0_err=float(perr[1]), cov=np.asarray(cov, float), chi2=chi2, dof=dof,
+                      n=len(g), weighted=weighted)
 
 
 @dataclass
@@ -150,7 +164,7 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
     g, t = g[ok], t[ok]
     if len(g) < 1:
         raise ValueError("newtonian_fit: no points")
-    sigma = _point_sigma(tau_err, ok)
+    sigma, _ = _point_sigma(tau_err, ok)
     if len(g) == 1:
         eta = t[0] / g[0]
         err = (sigma[0] / g[0]) if sigma is not None else float("nan")

@@ -107,3 +107,32 @@ def test_flow_curve_from_run_folders(tmp_path):
         assert p.t_transient > 0
     fc = flow_curve(pts)
     assert abs(fc.fit_on.tau0 - C.TAU0_ON) < 3 * fc.fit_on.tau0_err
+
+
+def test_bingham_matches_independent_wls():
+    """The one flow-curve fit against numpy's weighted polyfit (weights 1/sigma, unscaled
+    covariance); missing='drop' leaves out points without an error bar (the studies' rule),
+    scale='birge' inflates the covariance by chi2/dof only when that exceeds 1."""
+    rng = np.random.default_rng(3)
+    g = np.array([1e3, 2e3, 5e3, 1e4, 2e4, 5e4])
+    s = np.array([30.0, 25.0, 40.0, 60.0, 80.0, 150.0])
+    t = 400.0 + 0.05 * g + rng.normal(0, s)
+    fit = bingham_fit(g, t, s)
+    (b, a), cov = np.polyfit(g, t, 1, w=1 / s, cov="unscaled")
+    assert fit.tau0 == pytest.approx(a, rel=1e-10) and fit.eta0 == pytest.approx(b, rel=1e-10)
+    np.testing.assert_allclose(fit.cov, cov[::-1, ::-1], rtol=1e-8)
+    assert fit.chi2 == pytest.approx(np.sum(((t - a - b * g) / s) ** 2), rel=1e-10)
+    s2 = s.copy()
+    s2[[1, 4]] = [0.0, np.nan]
+    keep = np.isfinite(s2) & (s2 > 0)
+    drop = bingham_fit(g, t, s2, missing="drop")
+    sub = bingham_fit(g[keep], t[keep], s[keep])
+    assert drop.n == 4 and drop.tau0 == pytest.approx(sub.tau0, rel=1e-12)
+    assert bingham_fit(g, t, s2).n == 6                       # default: median error
+    red = fit.chi2 / fit.dof
+    birge = bingham_fit(g, t, s, scale="birge")
+    np.testing.assert_allclose(birge.cov, fit.cov * max(1.0, red), rtol=1e-12)
+    big = bingham_fit(g, t, s / 10, scale="birge")             # chi2/dof >> 1: inflated
+    np.testing.assert_allclose(big.cov, bingham_fit(g, t, s / 10, scale=True).cov, rtol=1e-12)
+    with pytest.raises(ValueError, match="scale="):
+        bingham_fit(g, t, s, scale="sometimes")
