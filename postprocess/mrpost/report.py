@@ -94,13 +94,22 @@ def run_section(folder, column="tau_up", time_column="time", eta_f=ETA_WATER, du
             t = tab[time_column] if time_column in tab else tab.data[:, 0]
             res = steady_state(y, t=t)
             pt = point_from_run_folder(folder, column=column, time_column=time_column)
+            tr = res.trend
+            why = [w for w, bad in (("MSER minimum not in the first half", not res.transient_ok),
+                                    ("blocking without plateau", not res.converged),
+                                    ("the kept part drifts", tr.significant)) if bad]
             carrier = eta_f * pt.gamma_dot if np.isfinite(pt.gamma_dot) else None
             rows = [("steady τ (Pa)", fmt_pm(res.mean, res.err)),
                     ("transient dropped (MSER-5)", f"{res.n_transient} samples (t = {res.t_transient:.4g})"),
                     ("samples used", res.n_samples),
                     ("blocks at plateau", f"{res.n_blocks} of {res.block_size} samples"),
                     ("blocking converged", "yes" if res.converged else "NO (series too short)"),
-                    ("steady state reached (MSER min. in first half)", "yes" if res.transient_ok else "NO"),
+                    ("MSER minimum in the first half", "yes" if res.transient_ok else "NO"),
+                    ("trend of the kept part (slope t-test)",
+                     f"{tr.slope:.3g} Pa per sample, p = {tr.p_value:.2g}"
+                     + (" (significant)" if tr.significant else "")),
+                    ("steady state reached", "yes" if res.steady else "NO: " + "; ".join(why)),
+                    ("status", pt.status),
                     ("γ̇ (1/s)", f"{pt.gamma_dot:.5g}"),
                     ("carrier stress η_f γ̇ (Pa)", f"{carrier:.4g}" if carrier is not None else "—"),
                     ("effective viscosity τ/γ̇ (Pa s)", fmt_pm(res.mean / pt.gamma_dot, res.err / pt.gamma_dot) if pt.gamma_dot else "—")]
@@ -208,7 +217,9 @@ def build_report(root, out: Optional[str] = None, column: str = "tau_up", time_c
         step += 1
         prog(f"[{step}/{n_steps}] flow curve from {'CSV ' + csvp if csvp else f'{len(folders)} run folders'}")
         try:
-            pts = collect_points([csvp] if csvp else folders, column=column)
+            # a sweep folder: the CSV is the plan, the values come from the run folders' tables
+            src = [root] if csvp and os.path.isdir(root) else ([csvp] if csvp else folders)
+            pts = collect_points(src, column=column, time_column=time_column)
             for p in pts:
                 d = os.path.join(root, p.run)
                 if not p.params and p.run and os.path.isdir(d):
