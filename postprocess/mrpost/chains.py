@@ -40,8 +40,15 @@ def _min_image(d, L, periodic):
     return d
 
 
-def contact_pairs(pos, radius, box=None, periodic=(True, False, False), tol: float = 0.05,
-                  pos_b=None, radius_b=None):
+def contact_pairs(
+    pos,
+    radius,
+    box=None,
+    periodic=(True, False, False),
+    tol: float = 0.05,
+    pos_b=None,
+    radius_b=None,
+):
     """Pairs (i, j) in contact, |r_ij| <= (R_i + R_j)(1 + tol).
 
     Without ``pos_b``: pairs within ``pos`` (i < j). With ``pos_b``: pairs (i in pos, j in pos_b).
@@ -69,7 +76,9 @@ def contact_pairs(pos, radius, box=None, periodic=(True, False, False), tol: flo
             lo, hi = float(box[k][0]), float(box[k][1])
             L[k] = hi - lo
             if cutoff >= 0.5 * L[k]:
-                raise ValueError(f"contact cutoff {cutoff:g} >= half the periodic length {L[k]:g} in dim {k}")
+                raise ValueError(
+                    f"contact cutoff {cutoff:g} >= half the periodic length {L[k]:g} in dim {k}"
+                )
             s = np.mod(allpos[:, k] - lo, L[k])
             s[s >= L[k]] -= L[k]
             s[s < 0] = 0.0
@@ -89,7 +98,11 @@ def contact_pairs(pos, radius, box=None, periodic=(True, False, False), tol: flo
         ta = cKDTree(shifted[:na], boxsize=boxsize)
         tb = cKDTree(shifted[na:], boxsize=boxsize)
         sm = ta.sparse_distance_matrix(tb, cutoff, output_type="ndarray")
-        pairs = np.column_stack([sm["i"], sm["j"] + na]).astype(np.int64) if len(sm) else np.zeros((0, 2), np.int64)
+        pairs = (
+            np.column_stack([sm["i"], sm["j"] + na]).astype(np.int64)
+            if len(sm)
+            else np.zeros((0, 2), np.int64)
+        )
     if len(pairs) == 0:
         return np.zeros((0, 2), np.int64)
     d = _min_image(allpos[pairs[:, 1]] - allpos[pairs[:, 0]], L, periodic)
@@ -143,20 +156,33 @@ class ClusterAnalysis:
         ch = self.chains(min_size)
         n = int(len(self.labels))
         sizes = self.sizes
-        out = {"timestep": int(self.timestep), "n_particles": n, "n_clusters": len(self.clusters),
-               "n_chains": len(ch), "n_single": int(np.sum(sizes == 1)),
-               "max_size": int(sizes.max()) if len(sizes) else 0,
-               "mean_chain_size": float(np.mean([c.size for c in ch])) if ch else float("nan"),
-               # size seen by a randomly chosen particle
-               "weight_mean_size": float(np.sum(sizes ** 2) / np.sum(sizes)) if len(sizes) else float("nan"),
-               "mean_tilt": float(np.mean([c.tilt for c in ch])) if ch else float("nan"),
-               "mean_tilt_weighted": float(np.average([c.tilt for c in ch], weights=[c.size for c in ch])) if ch else float("nan"),
-               "mean_tilt_xz": float(np.mean([c.tilt_xz for c in ch])) if ch else float("nan"),
-               "mean_length": float(np.mean([c.length for c in ch])) if ch else float("nan"),
-               "n_spanning": int(sum(c.spanning for c in ch)),
-               "frac_spanning": float(np.mean([c.spanning for c in ch])) if ch else 0.0,
-               "frac_particles_spanning": float(sum(c.size for c in ch if c.spanning) / n) if n else 0.0,
-               "frac_in_chains": float(sum(c.size for c in ch) / n) if n else 0.0}
+        out = {
+            "timestep": int(self.timestep),
+            "n_particles": n,
+            "n_clusters": len(self.clusters),
+            "n_chains": len(ch),
+            "n_single": int(np.sum(sizes == 1)),
+            "max_size": int(sizes.max()) if len(sizes) else 0,
+            "mean_chain_size": float(np.mean([c.size for c in ch])) if ch else float("nan"),
+            # size seen by a randomly chosen particle
+            "weight_mean_size": (
+                float(np.sum(sizes**2) / np.sum(sizes)) if len(sizes) else float("nan")
+            ),
+            "mean_tilt": float(np.mean([c.tilt for c in ch])) if ch else float("nan"),
+            "mean_tilt_weighted": (
+                float(np.average([c.tilt for c in ch], weights=[c.size for c in ch]))
+                if ch
+                else float("nan")
+            ),
+            "mean_tilt_xz": float(np.mean([c.tilt_xz for c in ch])) if ch else float("nan"),
+            "mean_length": float(np.mean([c.length for c in ch])) if ch else float("nan"),
+            "n_spanning": int(sum(c.spanning for c in ch)),
+            "frac_spanning": float(np.mean([c.spanning for c in ch])) if ch else 0.0,
+            "frac_particles_spanning": (
+                float(sum(c.size for c in ch if c.spanning) / n) if n else 0.0
+            ),
+            "frac_in_chains": float(sum(c.size for c in ch) / n) if n else 0.0,
+        }
         return out
 
 
@@ -173,9 +199,19 @@ def _unwrap(members, pos, graph, L, periodic):
     return U
 
 
-def analyse_clusters(pos, radius, box=None, periodic=(True, False, False), tol: float = 0.05,
-                     wall_pos=None, wall_radius=None, wall_side=None, z_lo=None, z_hi=None,
-                     timestep: int = 0) -> ClusterAnalysis:
+def analyse_clusters(
+    pos,
+    radius,
+    box=None,
+    periodic=(True, False, False),
+    tol: float = 0.05,
+    wall_pos=None,
+    wall_radius=None,
+    wall_side=None,
+    z_lo=None,
+    z_hi=None,
+    timestep: int = 0,
+) -> ClusterAnalysis:
     """Clusters of touching particles and their geometry (module docstring).
 
     ``wall_pos``/``wall_radius``/``wall_side``: wall spheres and, per sphere, -1 (lower) or
@@ -191,7 +227,11 @@ def analyse_clusters(pos, radius, box=None, periodic=(True, False, False), tol: 
         L = box[:, 1] - box[:, 0]
     periodic = tuple(bool(p) for p in periodic)
     pairs = contact_pairs(pos, radius, box, periodic, tol) if n > 1 else np.zeros((0, 2), np.int64)
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr() if n else None
+    graph = (
+        coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
+        if n
+        else None
+    )
     if n == 0:
         return ClusterAnalysis(np.zeros(0, int), [], pairs, timestep)
     ncomp, labels = connected_components(graph, directed=False)
@@ -216,12 +256,25 @@ def analyse_clusters(pos, radius, box=None, periodic=(True, False, False), tol: 
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(ncomp + 1))
     for c in range(ncomp):
-        mem = order[bounds[c]:bounds[c + 1]]
+        mem = order[bounds[c] : bounds[c + 1]]
         size = len(mem)
         if size == 1:
             p = pos[mem[0]]
-            clusters.append(Cluster(mem, 1, p.copy(), np.array([0.0, 0.0, 1.0]), float("nan"), float("nan"),
-                                    2 * radius[mem[0]], 2 * radius[mem[0]], bool(lower[mem[0]]), bool(upper[mem[0]]), False))
+            clusters.append(
+                Cluster(
+                    mem,
+                    1,
+                    p.copy(),
+                    np.array([0.0, 0.0, 1.0]),
+                    float("nan"),
+                    float("nan"),
+                    2 * radius[mem[0]],
+                    2 * radius[mem[0]],
+                    bool(lower[mem[0]]),
+                    bool(upper[mem[0]]),
+                    False,
+                )
+            )
             continue
         U = _unwrap(mem, pos, sym, L, periodic)
         # percolation check: any contact whose unwrapped separation is not its minimum image
@@ -246,19 +299,41 @@ def analyse_clusters(pos, radius, box=None, periodic=(True, False, False), tol: 
         for k in range(3):  # wrap the centre back into the box
             if periodic[k] and L[k] > 0:
                 centre[k] = box[k, 0] + np.mod(centre[k] - box[k, 0], L[k])
-        clusters.append(Cluster(mem, size, centre, e, tilt, tilt_xz, length, zext,
-                                bool(lower[mem].any()), bool(upper[mem].any()), wraps))
+        clusters.append(
+            Cluster(
+                mem,
+                size,
+                centre,
+                e,
+                tilt,
+                tilt_xz,
+                length,
+                zext,
+                bool(lower[mem].any()),
+                bool(upper[mem].any()),
+                wraps,
+            )
+        )
     # sort by size (largest first), relabel
-    perm = sorted(range(len(clusters)), key=lambda k: (-clusters[k].size, int(clusters[k].members.min())))
+    perm = sorted(
+        range(len(clusters)), key=lambda k: (-clusters[k].size, int(clusters[k].members.min()))
+    )
     newlab = np.empty(ncomp, int)
     for new, old in enumerate(perm):
         newlab[old] = new
     return ClusterAnalysis(newlab[labels], [clusters[k] for k in perm], pairs, timestep)
 
 
-def analyse_frame(frame, tol: float = 0.05, particle_types: Sequence[int] = (TYPE_PARTICLE,),
-                  lower_type: int = TYPE_WALL_LOWER, upper_type: int = TYPE_WALL_UPPER,
-                  periodic=None, z_lo=None, z_hi=None) -> ClusterAnalysis:
+def analyse_frame(
+    frame,
+    tol: float = 0.05,
+    particle_types: Sequence[int] = (TYPE_PARTICLE,),
+    lower_type: int = TYPE_WALL_LOWER,
+    upper_type: int = TYPE_WALL_UPPER,
+    periodic=None,
+    z_lo=None,
+    z_hi=None,
+) -> ClusterAnalysis:
     """Cluster analysis of a dump :class:`~mrpost.io.Frame`.
 
     MR particles are the atoms of ``particle_types``; wall spheres of ``lower_type`` and
@@ -273,11 +348,19 @@ def analyse_frame(frame, tol: float = 0.05, particle_types: Sequence[int] = (TYP
     wmask = (types == lower_type) | (types == upper_type)
     kw = {}
     if wmask.any():
-        kw = dict(wall_pos=pos[wmask], wall_radius=rad[wmask],
-                  wall_side=np.where(types[wmask] == lower_type, -1, 1))
+        kw = dict(
+            wall_pos=pos[wmask],
+            wall_radius=rad[wmask],
+            wall_side=np.where(types[wmask] == lower_type, -1, 1),
+        )
     else:
-        kw = dict(z_lo=frame.box[2, 0] if z_lo is None else z_lo, z_hi=frame.box[2, 1] if z_hi is None else z_hi)
-    res = analyse_clusters(pos[pmask], rad[pmask], frame.box, per, tol, timestep=frame.timestep, **kw)
+        kw = dict(
+            z_lo=frame.box[2, 0] if z_lo is None else z_lo,
+            z_hi=frame.box[2, 1] if z_hi is None else z_hi,
+        )
+    res = analyse_clusters(
+        pos[pmask], rad[pmask], frame.box, per, tol, timestep=frame.timestep, **kw
+    )
     res.index = np.nonzero(pmask)[0]  # type: ignore[attr-defined]
     return res
 
@@ -296,13 +379,29 @@ def chain_time_series(frames, progress=None, **kw) -> List[dict]:
     return rows
 
 
-CHAIN_CSV_COLUMNS = ["timestep", "n_particles", "n_clusters", "n_chains", "n_single", "max_size", "mean_chain_size",
-                     "weight_mean_size", "mean_tilt", "mean_tilt_weighted", "mean_tilt_xz", "mean_length",
-                     "n_spanning", "frac_spanning", "frac_particles_spanning", "frac_in_chains"]
+CHAIN_CSV_COLUMNS = [
+    "timestep",
+    "n_particles",
+    "n_clusters",
+    "n_chains",
+    "n_single",
+    "max_size",
+    "mean_chain_size",
+    "weight_mean_size",
+    "mean_tilt",
+    "mean_tilt_weighted",
+    "mean_tilt_xz",
+    "mean_length",
+    "n_spanning",
+    "frac_spanning",
+    "frac_particles_spanning",
+    "frac_in_chains",
+]
 
 
 def write_chain_csv(path, rows: Sequence[dict]) -> None:
     import csv
+
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(CHAIN_CSV_COLUMNS + ["sizes"])
@@ -313,6 +412,7 @@ def write_chain_csv(path, rows: Sequence[dict]) -> None:
 
 def read_chain_csv(path) -> List[dict]:
     import csv
+
     rows = []
     with open(path, newline="") as fh:
         for r in csv.DictReader(fh):

@@ -44,8 +44,18 @@ PARAMS_FILE = "params.json"
 
 #: the sweep CSV's columns, in file order (tau, tau_err in Pa; gamma_dot in 1/s; V in m/s;
 #: Lz in m; t_transient in s of simulated time)
-CSV_COLUMNS = ("run", "field", "V", "Lz", "gamma_dot", "tau", "tau_err", "n_blocks",
-               "t_transient", "status")
+CSV_COLUMNS = (
+    "run",
+    "field",
+    "V",
+    "Lz",
+    "gamma_dot",
+    "tau",
+    "tau_err",
+    "n_blocks",
+    "t_transient",
+    "status",
+)
 
 STATUSES = ("done", "unconverged", "short", "failed", "pending")
 OK_STATUSES = frozenset({"done"})
@@ -78,8 +88,11 @@ def is_ok(status_or_row) -> bool:
     finite tau, tau_err and gamma_dot (a row with NaN numbers is never ok)."""
     if isinstance(status_or_row, str):
         return status_or_row.strip() in OK_STATUSES
-    get = (status_or_row.get if isinstance(status_or_row, Mapping)
-           else lambda k, d=None: getattr(status_or_row, k, d))
+    get = (
+        status_or_row.get
+        if isinstance(status_or_row, Mapping)
+        else lambda k, d=None: getattr(status_or_row, k, d)
+    )
     if (get("status", "") or "").strip() not in OK_STATUSES:
         return False
     return all(_finite(get(k)) for k in ("tau", "tau_err", "gamma_dot"))
@@ -174,6 +187,7 @@ def _num(v) -> float:
 @dataclass
 class RunPoint:
     """One row of a sweep CSV: a steady-state point of a flow curve."""
+
     run: str
     field: str  # 'on' or 'off'
     V: float
@@ -192,18 +206,37 @@ class RunPoint:
 
     def row(self) -> dict:
         """The CSV row (strings, as :func:`sweep_row` formats them)."""
-        return sweep_row(self.run, self.field, self.V, self.Lz, self.gamma_dot, tau=self.tau,
-                         tau_err=self.tau_err, n_blocks=self.n_blocks,
-                         t_transient=self.t_transient, status=self.status)
+        return sweep_row(
+            self.run,
+            self.field,
+            self.V,
+            self.Lz,
+            self.gamma_dot,
+            tau=self.tau,
+            tau_err=self.tau_err,
+            n_blocks=self.n_blocks,
+            t_transient=self.t_transient,
+            status=self.status,
+        )
 
 
 def _fmt(v, spec: str) -> str:
     return format(float(v), spec) if _finite(v) else ""
 
 
-def sweep_row(run: str, field: str, V: float, Lz: float, gamma_dot: Optional[float] = None,
-              result=None, status: Optional[str] = None, tau=None, tau_err=None,
-              n_blocks=None, t_transient=None) -> dict:
+def sweep_row(
+    run: str,
+    field: str,
+    V: float,
+    Lz: float,
+    gamma_dot: Optional[float] = None,
+    result=None,
+    status: Optional[str] = None,
+    tau=None,
+    tau_err=None,
+    n_blocks=None,
+    t_transient=None,
+) -> dict:
     """One CSV row (dict of strings, keys :data:`CSV_COLUMNS`).
 
     ``result``: the run's :class:`mrpost.stats.SteadyResult` (gives tau, tau_err, n_blocks,
@@ -218,10 +251,18 @@ def sweep_row(run: str, field: str, V: float, Lz: float, gamma_dot: Optional[flo
             status = status_of(result)
     status = check_status(status if status is not None else "pending")
     nb = "" if not _finite(n_blocks) else str(int(n_blocks))
-    return dict(run=run, field=field, V=_fmt(V, ".10g"), Lz=_fmt(Lz, ".10g"),
-                gamma_dot=_fmt(gamma_dot, ".10g"), tau=_fmt(tau, ".10g"),
-                tau_err=_fmt(tau_err, ".4g"), n_blocks=nb, t_transient=_fmt(t_transient, ".6g"),
-                status=status)
+    return dict(
+        run=run,
+        field=field,
+        V=_fmt(V, ".10g"),
+        Lz=_fmt(Lz, ".10g"),
+        gamma_dot=_fmt(gamma_dot, ".10g"),
+        tau=_fmt(tau, ".10g"),
+        tau_err=_fmt(tau_err, ".4g"),
+        n_blocks=nb,
+        t_transient=_fmt(t_transient, ".6g"),
+        status=status,
+    )
 
 
 def write_sweep_csv(path, rows: Iterable[Union[dict, RunPoint]]) -> str:
@@ -258,8 +299,10 @@ def read_sweep_csv(path) -> List[RunPoint]:
     header = [(f or "").strip() for f in (reader.fieldnames or [])]
     missing = [c for c in CSV_COLUMNS if c not in header]
     if missing:
-        raise ContractError(f"{path}: not a sweep CSV: columns {missing} missing "
-                            f"(header: {','.join(header)}; expected {','.join(CSV_COLUMNS)})")
+        raise ContractError(
+            f"{path}: not a sweep CSV: columns {missing} missing "
+            f"(header: {','.join(header)}; expected {','.join(CSV_COLUMNS)})"
+        )
     pts = []
     for lineno, row in enumerate(reader, 2):
         row = {(k or "").strip(): (v.strip() if isinstance(v, str) else v) for k, v in row.items()}
@@ -270,10 +313,20 @@ def read_sweep_csv(path) -> List[RunPoint]:
         V, Lz, gd = _num(row["V"]), _num(row["Lz"]), _num(row["gamma_dot"])
         if not math.isfinite(gd) and math.isfinite(V) and math.isfinite(Lz) and Lz != 0:
             gd = V / Lz
-        pts.append(RunPoint(run=row["run"] or "", field=field_label(row["field"]), V=V, Lz=Lz,
-                            gamma_dot=gd, tau=_num(row["tau"]), tau_err=_num(row["tau_err"]),
-                            n_blocks=_num(row["n_blocks"]),
-                            t_transient=_num(row["t_transient"]), status=status))
+        pts.append(
+            RunPoint(
+                run=row["run"] or "",
+                field=field_label(row["field"]),
+                V=V,
+                Lz=Lz,
+                gamma_dot=gd,
+                tau=_num(row["tau"]),
+                tau_err=_num(row["tau_err"]),
+                n_blocks=_num(row["n_blocks"]),
+                t_transient=_num(row["t_transient"]),
+                status=status,
+            )
+        )
     return pts
 
 

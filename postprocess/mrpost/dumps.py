@@ -99,11 +99,17 @@ class Frame:
 
     @property
     def ids(self) -> np.ndarray:
-        return self.data["id"].astype(np.int64) if "id" in self.data else np.arange(1, self.natoms + 1)
+        return (
+            self.data["id"].astype(np.int64) if "id" in self.data else np.arange(1, self.natoms + 1)
+        )
 
     @property
     def types(self) -> np.ndarray:
-        return self.data["type"].astype(np.int64) if "type" in self.data else np.ones(self.natoms, np.int64)
+        return (
+            self.data["type"].astype(np.int64)
+            if "type" in self.data
+            else np.ones(self.natoms, np.int64)
+        )
 
     @property
     def radius(self) -> np.ndarray:
@@ -154,7 +160,9 @@ class Frame:
         mask = np.asarray(mask)
         data = {k: v[mask] for k, v in self.data.items()}
         n = int(mask.sum()) if mask.dtype == bool else len(mask)
-        return Frame(self.timestep, n, self.box.copy(), self.boundary, list(self.columns), data, self.source)
+        return Frame(
+            self.timestep, n, self.box.copy(), self.boundary, list(self.columns), data, self.source
+        )
 
 
 def _parse_box(lines, header):
@@ -177,8 +185,14 @@ def _parse_box(lines, header):
     return box, tuple(flags[:3])
 
 
-def iter_dump(path, sort: bool = True, start: int = 0, stop: Optional[int] = None,
-              every: int = 1, columns: Optional[Sequence[str]] = None) -> Iterator[Frame]:
+def iter_dump(
+    path,
+    sort: bool = True,
+    start: int = 0,
+    stop: Optional[int] = None,
+    every: int = 1,
+    columns: Optional[Sequence[str]] = None,
+) -> Iterator[Frame]:
     """Yield the frames of a LIGGGHTS ``dump custom`` text file one at a time (streamed).
 
     Parameters
@@ -209,8 +223,11 @@ def iter_dump(path, sort: bool = True, start: int = 0, stop: Optional[int] = Non
             return ln
 
         def truncated(msg):
-            warnings.warn(f"{path}: truncated last frame ({msg}); skipped", TruncatedFrameWarning,
-                          stacklevel=3)
+            warnings.warn(
+                f"{path}: truncated last frame ({msg}); skipped",
+                TruncatedFrameWarning,
+                stacklevel=3,
+            )
 
         while True:
             ln = nextline()
@@ -225,10 +242,13 @@ def iter_dump(path, sort: bool = True, start: int = 0, stop: Optional[int] = Non
                     snippet = ln.strip()[:60]
                     raise DumpFormatError(
                         f"{path}: not a LIGGGHTS/LAMMPS 'dump custom' text file "
-                        f"(line 1 is {snippet!r}, expected 'ITEM: TIMESTEP')")
+                        f"(line 1 is {snippet!r}, expected 'ITEM: TIMESTEP')"
+                    )
                 first = False
             elif not ln.startswith("ITEM: TIMESTEP"):
-                raise DumpFormatError(f"{path}:{lineno}: expected 'ITEM: TIMESTEP', got {ln.strip()[:60]!r}")
+                raise DumpFormatError(
+                    f"{path}:{lineno}: expected 'ITEM: TIMESTEP', got {ln.strip()[:60]!r}"
+                )
 
             # --- header ---
             header = {}
@@ -272,11 +292,17 @@ def iter_dump(path, sort: bool = True, start: int = 0, stop: Optional[int] = Non
                     # unknown header item with one value line (e.g. ITEM: UNITS)
                     header[item.strip()[6:]] = nextline().strip()
                 else:
-                    raise DumpFormatError(f"{path}:{lineno}: unexpected header line {item.strip()[:60]!r}")
+                    raise DumpFormatError(
+                        f"{path}:{lineno}: unexpected header line {item.strip()[:60]!r}"
+                    )
             if natoms is None:
-                raise DumpFormatError(f"{path}:{lineno}: timestep {timestep} has no NUMBER OF ATOMS item")
+                raise DumpFormatError(
+                    f"{path}:{lineno}: timestep {timestep} has no NUMBER OF ATOMS item"
+                )
             index += 1
-            want = index >= start and (stop is None or index < stop) and (index - start) % every == 0
+            want = (
+                index >= start and (stop is None or index < stop) and (index - start) % every == 0
+            )
             ncol = len(atom_cols)
             if not want:
                 got = 0
@@ -309,11 +335,14 @@ def iter_dump(path, sort: bool = True, start: int = 0, stop: Optional[int] = Non
                 # a partial last line means the run was killed mid-write, if nothing follows
                 rest = fh.readline()
                 if not rest:
-                    truncated(f"timestep {timestep}: {len(tokens)} values, expected {natoms * ncol}")
+                    truncated(
+                        f"timestep {timestep}: {len(tokens)} values, expected {natoms * ncol}"
+                    )
                     return
                 raise DumpFormatError(
                     f"{path}: timestep {timestep} has {len(tokens)} values, expected "
-                    f"{natoms} atoms x {ncol} columns")
+                    f"{natoms} atoms x {ncol} columns"
+                )
             try:
                 arr = np.array(tokens, dtype=float).reshape(natoms, ncol)
             except ValueError as exc:
@@ -351,6 +380,7 @@ def iter_frames(paths, box=None, boundary=None, **kw) -> Iterator[Frame]:
         ext = os.path.splitext(os.fspath(p))[1].lower()
         if ext in VTK_EXTENSIONS:
             from .vtkdump import is_box_file, read_vtk
+
             if not is_box_file(p):
                 yield read_vtk(p, box=box, boundary=boundary)
         else:

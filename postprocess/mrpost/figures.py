@@ -35,6 +35,7 @@ def _finish(fig, ax, title: str = ""):
     fig.tight_layout()
     return fig
 
+
 def save(fig, base, formats: Sequence[str] = FORMATS, dpi: int = 150) -> List[str]:
     """Write ``fig`` to ``base.png``, ``base.svg``…; returns the paths and closes the figure."""
     base = os.fspath(base)
@@ -70,8 +71,16 @@ def _time_scale(t):
 # ------------------------------------------------------------------------------------------
 
 
-def plot_stress(t, y, steady=None, windows: Sequence[int] = PAPER_WINDOWS, title: str = "",
-                ylabel: str = "shear stress τ (Pa)", time_is_step: bool = False, carrier: Optional[float] = None):
+def plot_stress(
+    t,
+    y,
+    steady=None,
+    windows: Sequence[int] = PAPER_WINDOWS,
+    title: str = "",
+    ylabel: str = "shear stress τ (Pa)",
+    time_is_step: bool = False,
+    carrier: Optional[float] = None,
+):
     """Stress series with the paper-style trailing moving averages, the steady mean ± SE
     (after the transient) and the transient cut."""
     t = np.asarray(t, float)
@@ -91,11 +100,26 @@ def plot_stress(t, y, steady=None, windows: Sequence[int] = PAPER_WINDOWS, title
     if steady is not None:
         i0 = min(steady.n_transient, len(ts) - 1)
         ax.axvline(ts[i0], color="k", ls=":", lw=1, label="end of transient (MSER-5)")
-        ax.axhspan(steady.mean - steady.err, steady.mean + steady.err, xmin=0, xmax=1, color="tab:red", alpha=0.25)
-        ax.hlines(steady.mean, ts[i0], ts[-1], color="tab:red", lw=1.6,
-                  label=f"steady {steady.mean:.4g} ± {steady.err:.2g}")
+        ax.axhspan(
+            steady.mean - steady.err,
+            steady.mean + steady.err,
+            xmin=0,
+            xmax=1,
+            color="tab:red",
+            alpha=0.25,
+        )
+        ax.hlines(
+            steady.mean,
+            ts[i0],
+            ts[-1],
+            color="tab:red",
+            lw=1.6,
+            label=f"steady {steady.mean:.4g} ± {steady.err:.2g}",
+        )
     if carrier is not None:
-        ax.axhline(carrier, color="tab:cyan", ls="--", lw=1, label=f"carrier η_f γ̇ = {carrier:.3g}")
+        ax.axhline(
+            carrier, color="tab:cyan", ls="--", lw=1, label=f"carrier η_f γ̇ = {carrier:.3g}"
+        )
     ax.set_xlabel(xl)
     ax.set_ylabel(ylabel)
     if title:
@@ -110,7 +134,12 @@ def plot_blocking(b, title: str = ""):
     """Flyvbjerg–Petersen plot: SE vs block size with error bars, chosen level marked."""
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.errorbar(b.sizes, b.sems, yerr=b.sem_errs, fmt="o-", ms=3, capsize=2)
-    ax.axvline(b.block_size, color="tab:red", ls=":", label=f"chosen: block {b.block_size}, {b.n_blocks} blocks")
+    ax.axvline(
+        b.block_size,
+        color="tab:red",
+        ls=":",
+        label=f"chosen: block {b.block_size}, {b.n_blocks} blocks",
+    )
     ax.axhline(b.sem, color="tab:red", lw=0.8)
     ax.set_xscale("log", base=2)
     ax.set_xlabel("block size (samples)")
@@ -127,23 +156,40 @@ def plot_flowcurve(fc, carrier: bool = True, title: str = ""):
     """τ vs γ̇, field on and off, with the Bingham fits (±1σ band) and the carrier stress line."""
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     gmax = 0.0
-    for pts, fit, c, lab in ((fc.on, fc.fit_on, "tab:red", "field on"), (fc.off, fc.fit_off, "tab:blue", "field off")):
+    for pts, fit, c, lab in (
+        (fc.on, fc.fit_on, "tab:red", "field on"),
+        (fc.off, fc.fit_off, "tab:blue", "field off"),
+    ):
         if not pts:
             continue
         g = np.array([p.gamma_dot for p in pts])
         t = np.array([p.tau for p in pts])
         e = np.array([p.tau_err for p in pts])
         gmax = max(gmax, g.max())
-        ax.errorbar(g, t, yerr=np.where(np.isfinite(e), e, 0), fmt="o", color=c, capsize=3, label=lab)
+        ax.errorbar(
+            g, t, yerr=np.where(np.isfinite(e), e, 0), fmt="o", color=c, capsize=3, label=lab
+        )
         if fit is not None:
             gg = np.linspace(0, g.max() * 1.05, 100)
-            ax.plot(gg, fit(gg), color=c, lw=1.2,
-                    label=f"Bingham {lab}: τ0 = {fit.tau0:.3g} ± {fit.tau0_err:.2g} Pa, "
-                          f"η0 = {fit.eta0:.3g} ± {fit.eta0_err:.2g} Pa s")
+            ax.plot(
+                gg,
+                fit(gg),
+                color=c,
+                lw=1.2,
+                label=f"Bingham {lab}: τ0 = {fit.tau0:.3g} ± {fit.tau0_err:.2g} Pa, "
+                f"η0 = {fit.eta0:.3g} ± {fit.eta0_err:.2g} Pa s",
+            )
             ax.fill_between(gg, fit(gg) - fit.band(gg), fit(gg) + fit.band(gg), color=c, alpha=0.15)
     if carrier and gmax > 0:
         gg = np.linspace(0, gmax * 1.05, 10)
-        ax.plot(gg, fc.eta_f * gg, color="0.4", ls="--", lw=1, label=f"carrier η_f γ̇ (η_f = {fc.eta_f:g} Pa s)")
+        ax.plot(
+            gg,
+            fc.eta_f * gg,
+            color="0.4",
+            ls="--",
+            lw=1,
+            label=f"carrier η_f γ̇ (η_f = {fc.eta_f:g} Pa s)",
+        )
     ax.set_xlabel("shear rate γ̇ (1/s)")
     ax.set_ylabel("shear stress τ (Pa)")
     ax.set_xlim(left=0)
@@ -158,11 +204,20 @@ def plot_mason(fc, title: str = ""):
     te = np.array([p["tau_star_err"] for p in fc.pairs], float)
     ok = np.isfinite(ts) & (ts > 0) & np.isfinite(ma) & (ma > 0)
     if ok.any():
-        ax.errorbar(ma[ok], ts[ok], yerr=np.where(np.isfinite(te[ok]), te[ok], 0), fmt="o", capsize=3)
+        ax.errorbar(
+            ma[ok], ts[ok], yerr=np.where(np.isfinite(te[ok]), te[ok], 0), fmt="o", capsize=3
+        )
         ax.set_xscale("log")
         ax.set_yscale("log")
     else:
-        ax.text(0.5, 0.5, "no matched on/off pairs with τ_off > 0", ha="center", va="center", transform=ax.transAxes)
+        ax.text(
+            0.5,
+            0.5,
+            "no matched on/off pairs with τ_off > 0",
+            ha="center",
+            va="center",
+            transform=ax.transAxes,
+        )
     ax.set_xlabel(f"Mason number Ma = η_f γ̇ / (μ0 μ_r M²),  M = {fc.M:.4g} A/m")
     ax.set_ylabel("relative stress τ* = τ_on / τ_off")
     if title:
@@ -177,9 +232,18 @@ def plot_mason(fc, title: str = ""):
 # ------------------------------------------------------------------------------------------
 
 
-def plot_snapshot(frame, particle_types: Sequence[int] = (TYPE_PARTICLE,), lower_type: int = TYPE_WALL_LOWER,
-                  upper_type: int = TYPE_WALL_UPPER, y_slab: Optional[float] = None, moment_fix: Optional[str] = None,
-                  clusters=None, arrows: bool = True, title: str = "", length_unit: float = 1e-6):
+def plot_snapshot(
+    frame,
+    particle_types: Sequence[int] = (TYPE_PARTICLE,),
+    lower_type: int = TYPE_WALL_LOWER,
+    upper_type: int = TYPE_WALL_UPPER,
+    y_slab: Optional[float] = None,
+    moment_fix: Optional[str] = None,
+    clusters=None,
+    arrows: bool = True,
+    title: str = "",
+    length_unit: float = 1e-6,
+):
     """x–z projection: particles as circles to scale, moments as arrows, walls drawn.
 
     ``y_slab``: only particles with |y - y_mid| <= y_slab/2. ``clusters``: a
@@ -195,7 +259,9 @@ def plot_snapshot(frame, particle_types: Sequence[int] = (TYPE_PARTICLE,), lower
     if y_slab is not None:
         ymid = 0.5 * (box[1, 0] + box[1, 1])
         sel = np.abs(pos[:, 1] - ymid) <= 0.5 * y_slab / length_unit
-    fig, ax = plt.subplots(figsize=(9, 9 * max(0.25, (box[2, 1] - box[2, 0]) / max(Lx, 1e-300)) + 0.8))
+    fig, ax = plt.subplots(
+        figsize=(9, 9 * max(0.25, (box[2, 1] - box[2, 0]) / max(Lx, 1e-300)) + 0.8)
+    )
     pmask = np.isin(types, list(particle_types)) & sel
     wmask = ((types == lower_type) | (types == upper_type)) & sel
     colors = np.full(len(pos), "tab:gray", dtype=object)
@@ -222,7 +288,9 @@ def plot_snapshot(frame, particle_types: Sequence[int] = (TYPE_PARTICLE,), lower
                 patches.append(Circle((xx, z), r))
                 fcs.append(face[i] if isinstance(face, np.ndarray) else face)
         if patches:
-            pc = PatchCollection(patches, facecolors=fcs, edgecolors=edge, linewidths=0.4, alpha=alpha)
+            pc = PatchCollection(
+                patches, facecolors=fcs, edgecolors=edge, linewidths=0.4, alpha=alpha
+            )
             ax.add_collection(pc)
 
     circles(wmask, "0.35", "k", 0.9)
@@ -249,9 +317,20 @@ def plot_snapshot(frame, particle_types: Sequence[int] = (TYPE_PARTICLE,), lower
             mmax = mag.max() if len(mag) else 0
             if mmax > 0:
                 s = 1.6 * np.median(rad[pmask]) / mmax
-                ax.quiver(pos[pmask, 0] - 0.5 * s * mm[:, 0], pos[pmask, 2] - 0.5 * s * mm[:, 2],
-                          s * mm[:, 0], s * mm[:, 2], angles="xy", scale_units="xy", scale=1.0,
-                          color="k", width=0.0025, headwidth=3, headlength=3.5, zorder=5)
+                ax.quiver(
+                    pos[pmask, 0] - 0.5 * s * mm[:, 0],
+                    pos[pmask, 2] - 0.5 * s * mm[:, 2],
+                    s * mm[:, 0],
+                    s * mm[:, 2],
+                    angles="xy",
+                    scale_units="xy",
+                    scale=1.0,
+                    color="k",
+                    width=0.0025,
+                    headwidth=3,
+                    headlength=3.5,
+                    zorder=5,
+                )
     unit = "µm" if length_unit == 1e-6 else f"{length_unit:g} m"
     ax.set_xlim(box[0, 0], box[0, 1])
     zlo = min(box[2, 0], (pos[:, 2] - rad).min()) if len(pos) else box[2, 0]
@@ -294,7 +373,13 @@ def plot_chains(rows: Sequence[dict], dt: Optional[float] = None, title: str = "
     a[2].set_ylabel("tilt (deg)")
     a[2].legend(fontsize=7)
     a[3].plot(x, [r["frac_spanning"] for r in rows], "o-", ms=3, label="chains spanning the gap")
-    a[3].plot(x, [r["frac_particles_spanning"] for r in rows], "s-", ms=3, label="particles in spanning chains")
+    a[3].plot(
+        x,
+        [r["frac_particles_spanning"] for r in rows],
+        "s-",
+        ms=3,
+        label="particles in spanning chains",
+    )
     a[3].set_ylabel("fraction")
     a[3].set_ylim(-0.02, 1.02)
     a[3].legend(fontsize=7)

@@ -10,13 +10,42 @@
   :func:`read_params`, :func:`find_run_folders`, :func:`find_sweep_csv`, ...).
 """
 
-from .dumps import (DumpFormatError, Frame, TruncatedFrameWarning, dump_timesteps,  # noqa: F401
-                    iter_dump, iter_frames, read_dump, strip_prefix)
-from .tables import (Table, TableFormatError, merge_table_segments, read_ave_time,  # noqa: F401
-                     table_segments)
+from .dumps import (
+    DumpFormatError,
+    Frame,
+    TruncatedFrameWarning,
+    dump_timesteps,  # noqa: F401
+    iter_dump,
+    iter_frames,
+    read_dump,
+    strip_prefix,
+)
+from .tables import (
+    Table,
+    TableFormatError,
+    merge_table_segments,
+    read_ave_time,  # noqa: F401
+    table_segments,
+)
 from .dumps import VTK_EXTENSIONS  # noqa: F401
 from .vtkdump import box_file, boundary_from_log, is_box_file, read_box_file, read_vtk  # noqa: F401
-from .contract import (CSV_COLUMNS, OK_STATUSES, PARAMS_FILE, STATUSES, ContractError,  # noqa: F401
-                       RunPoint, field_label, find_run_folders, find_sweep_csv, is_ok,
-                       is_run_folder, param_lookup, read_params, read_sweep_csv, status_of,
-                       sweep_row, write_params, write_sweep_csv)
+from .contract import (
+    CSV_COLUMNS,
+    OK_STATUSES,
+    PARAMS_FILE,
+    STATUSES,
+    ContractError,  # noqa: F401
+    RunPoint,
+    field_label,
+    find_run_folders,
+    find_sweep_csv,
+    is_ok,
+    is_run_folder,
+    param_lookup,
+    read_params,
+    read_sweep_csv,
+    status_of,
+    sweep_row,
+    write_params,
+    write_sweep_csv,
+)

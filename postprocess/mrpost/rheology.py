@@ -25,11 +25,19 @@ from scipy.optimize import curve_fit
 from scipy import stats as _sst
 
 from .constants import MU0, M_SAT, ETA_WATER
-from .contract import (RunPoint, field_label, find_run_folders, find_sweep_csv, is_run_folder,
-                       param_lookup, read_params, read_sweep_csv, status_of)
+from .contract import (
+    RunPoint,
+    field_label,
+    find_run_folders,
+    find_sweep_csv,
+    is_run_folder,
+    param_lookup,
+    read_params,
+    read_sweep_csv,
+    status_of,
+)
 from .tables import read_ave_time
 from .stats import steady_state
-
 
 # ------------------------------------------------------------------------------------------
 # fits
@@ -54,11 +62,19 @@ class BinghamFit:
 
     @property
     def p_value(self) -> float:
-        return float(_sst.chi2.sf(self.chi2, self.dof)) if self.dof > 0 and self.weighted else float("nan")
+        return (
+            float(_sst.chi2.sf(self.chi2, self.dof))
+            if self.dof > 0 and self.weighted
+            else float("nan")
+        )
 
     @property
     def corr(self) -> float:
-        return float(self.cov[0, 1] / math.sqrt(self.cov[0, 0] * self.cov[1, 1])) if self.cov[0, 0] > 0 and self.cov[1, 1] > 0 else float("nan")
+        return (
+            float(self.cov[0, 1] / math.sqrt(self.cov[0, 0] * self.cov[1, 1]))
+            if self.cov[0, 0] > 0 and self.cov[1, 1] > 0
+            else float("nan")
+        )
 
     def __call__(self, gamma_dot):
         return self.tau0 + self.eta0 * np.asarray(gamma_dot, float)
@@ -98,8 +114,14 @@ def _point_sigma(tau_err, ok, missing: str = "median"):
     return np.where(pos, e, np.median(e[pos])), np.ones(n, bool)
 
 
-def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True,
-                scale: Union[bool, str] = False, missing: str = "median") -> BinghamFit:
+def bingham_fit(
+    gamma_dot,
+    tau,
+    tau_err=None,
+    absolute_sigma: bool = True,
+    scale: Union[bool, str] = False,
+    missing: str = "median",
+) -> BinghamFit:
     """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot, the project's one flow-curve
     fit (closed form: cov = (A^T W A)^-1, W = diag(1/tau_err^2)).
 
@@ -120,7 +142,7 @@ def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True,
     if len(np.unique(g)) < 2:
         raise ValueError("bingham_fit: need at least 2 distinct shear rates")
     weighted = sigma is not None
-    w = 1.0 / sigma ** 2 if weighted else np.ones_like(g)
+    w = 1.0 / sigma**2 if weighted else np.ones_like(g)
     A = np.column_stack([np.ones_like(g), g])
     cov0 = np.linalg.inv(A.T @ (A * w[:, None]))
     popt = cov0 @ (A.T @ (w * t))
@@ -139,9 +161,17 @@ def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True,
     else:
         raise ValueError(f"bingham_fit: scale={scale!r}, expected True, False or 'birge'")
     perr = np.sqrt(np.diag(cov))
-    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]),
-                      eta0_err=float(perr[1]), cov=np.asarray(cov, float), chi2=chi2, dof=dof,
-                      n=len(g), weighted=weighted)
+    return BinghamFit(
+        tau0=float(popt[0]),
+        tau0_err=float(perr[0]),
+        eta0=float(popt[1]),
+        eta0_err=float(perr[1]),
+        cov=np.asarray(cov, float),
+        chi2=chi2,
+        dof=dof,
+        n=len(g),
+        weighted=weighted,
+    )
 
 
 @dataclass
@@ -169,10 +199,16 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
         eta = t[0] / g[0]
         err = (sigma[0] / g[0]) if sigma is not None else float("nan")
         return NewtonFit(float(eta), float(err), 0.0, 0, 1)
-    popt, cov = curve_fit(lambda x, k: k * x, g, t, p0=[t.mean() / g.mean() if g.mean() else 0.0], sigma=sigma,
-                          absolute_sigma=sigma is not None and absolute_sigma)
+    popt, cov = curve_fit(
+        lambda x, k: k * x,
+        g,
+        t,
+        p0=[t.mean() / g.mean() if g.mean() else 0.0],
+        sigma=sigma,
+        absolute_sigma=sigma is not None and absolute_sigma,
+    )
     r = t - popt[0] * g
-    chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r ** 2))
+    chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r**2))
     return NewtonFit(float(popt[0]), float(np.sqrt(cov[0, 0])), chi2, len(g) - 1, len(g))
 
 
@@ -204,8 +240,13 @@ def relative_stress(tau_on, tau_on_err, tau_off, tau_off_err):
 # ------------------------------------------------------------------------------------------
 
 
-def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "time",
-                          stress_name: str = "stress.txt", **steady_kw) -> RunPoint:
+def point_from_run_folder(
+    folder,
+    column: str = "tau_up",
+    time_column: str = "time",
+    stress_name: str = "stress.txt",
+    **steady_kw,
+) -> RunPoint:
     """Steady stress of one run folder (``params.json`` + ``stress.txt``) by the one estimator,
     :func:`mrpost.stats.steady_state`; its status from :func:`mrpost.contract.status_of`
     (``short`` when the table has too few rows for an estimate)."""
@@ -229,27 +270,46 @@ def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "ti
         else:
             gd = float("nan")
     fld = None
-    for key in ("field", "field_on", "H_on", "H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
+    for key in (
+        "field",
+        "field_on",
+        "H_on",
+        "H",
+        "Hext",
+        "H_ext",
+        "B",
+        "Bext",
+        "B_ext",
+        "B0",
+        "H0",
+    ):
         v = param_lookup(params, key, default=None)
         if v is not None:
             fld = field_label(v)
             break
     nan = float("nan")
-    return RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld or "on",
-                    V=V if isinstance(V, float) else nan,
-                    Lz=Lz if isinstance(Lz, float) else nan, gamma_dot=float(gd),
-                    tau=res.mean if res else nan, tau_err=res.err if res else nan,
-                    n_blocks=res.n_blocks if res else 0,
-                    t_transient=res.t_transient if res else nan,
-                    status=status_of(res), params=params)
+    return RunPoint(
+        run=os.path.basename(os.path.normpath(folder)),
+        field=fld or "on",
+        V=V if isinstance(V, float) else nan,
+        Lz=Lz if isinstance(Lz, float) else nan,
+        gamma_dot=float(gd),
+        tau=res.mean if res else nan,
+        tau_err=res.err if res else nan,
+        n_blocks=res.n_blocks if res else 0,
+        t_transient=res.t_transient if res else nan,
+        status=status_of(res),
+        params=params,
+    )
 
 
 #: statuses of a sweep row whose run folder holds a finished stress table to re-estimate
 _FINISHED = ("done", "unconverged", "short")
 
 
-def collect_points(sources: Sequence, column: str = "tau_up", progress=None,
-                   **kw) -> List[RunPoint]:
+def collect_points(
+    sources: Sequence, column: str = "tau_up", progress=None, **kw
+) -> List[RunPoint]:
     """Flow-curve points from sweep CSVs, run folders or folders of run folders.
 
     * a CSV file: its rows as written;
@@ -284,7 +344,9 @@ def collect_points(sources: Sequence, column: str = "tau_up", progress=None,
             continue
         folders = find_run_folders(src, stress_name)
         if not folders:
-            raise FileNotFoundError(f"{src}: neither a sweep CSV nor run folders (params.json + stress.txt)")
+            raise FileNotFoundError(
+                f"{src}: neither a sweep CSV nor run folders (params.json + stress.txt)"
+            )
         for i, f in enumerate(folders):
             if progress:
                 progress(f"[{i + 1}/{len(folders)}] {f}")
@@ -308,20 +370,34 @@ class FlowCurve:
     def to_dict(self) -> dict:
         def pl(ps):
             return [{k: v for k, v in asdict(p).items() if k != "params"} for p in ps]
-        return {"eta_f": self.eta_f, "M": self.M, "mu_r": self.mu_r,
-                "fit_on": self.fit_on.to_dict() if self.fit_on else None,
-                "fit_off": self.fit_off.to_dict() if self.fit_off else None,
-                "newton_off": self.newton_off.to_dict() if self.newton_off else None,
-                "on": pl(self.on), "off": pl(self.off), "pairs": self.pairs,
-                "skipped": [p.run for p in self.skipped]}
+
+        return {
+            "eta_f": self.eta_f,
+            "M": self.M,
+            "mu_r": self.mu_r,
+            "fit_on": self.fit_on.to_dict() if self.fit_on else None,
+            "fit_off": self.fit_off.to_dict() if self.fit_off else None,
+            "newton_off": self.newton_off.to_dict() if self.newton_off else None,
+            "on": pl(self.on),
+            "off": pl(self.off),
+            "pairs": self.pairs,
+            "skipped": [p.run for p in self.skipped],
+        }
 
 
 def _arr(ps, name):
     return np.array([getattr(p, name) for p in ps], float)
 
 
-def flow_curve(points: Sequence[RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
-               carrier: bool = False, absolute_sigma: bool = True, rtol: float = 1e-6) -> FlowCurve:
+def flow_curve(
+    points: Sequence[RunPoint],
+    eta_f: float = ETA_WATER,
+    M: float = M_SAT,
+    mu_r: float = 1.0,
+    carrier: bool = False,
+    absolute_sigma: bool = True,
+    rtol: float = 1e-6,
+) -> FlowCurve:
     """Analyse a set of steady points: Bingham fits on/off, off-state viscosity, Ma, tau*.
 
     ``carrier``: add the carrier's own stress eta_f*gamma_dot to every tau before fitting
@@ -331,6 +407,7 @@ def flow_curve(points: Sequence[RunPoint], eta_f: float = ETA_WATER, M: float = 
     skipped = [p for p in points if not p.ok]
     if carrier:
         import copy
+
         good = [copy.copy(p) for p in good]
         for p in good:
             p.tau = p.tau + eta_f * p.gamma_dot
@@ -340,22 +417,52 @@ def flow_curve(points: Sequence[RunPoint], eta_f: float = ETA_WATER, M: float = 
     def fit(ps):
         if len({p.gamma_dot for p in ps}) < 2:
             return None
-        return bingham_fit(_arr(ps, "gamma_dot"), _arr(ps, "tau"), _arr(ps, "tau_err"), absolute_sigma=absolute_sigma)
+        return bingham_fit(
+            _arr(ps, "gamma_dot"),
+            _arr(ps, "tau"),
+            _arr(ps, "tau_err"),
+            absolute_sigma=absolute_sigma,
+        )
 
     fit_on, fit_off = fit(on), fit(off)
-    newton = newtonian_fit(_arr(off, "gamma_dot"), _arr(off, "tau"), _arr(off, "tau_err")) if off else None
+    newton = (
+        newtonian_fit(_arr(off, "gamma_dot"), _arr(off, "tau"), _arr(off, "tau_err"))
+        if off
+        else None
+    )
     pairs = []
     for p in on:
-        match = [q for q in off if math.isclose(q.gamma_dot, p.gamma_dot, rel_tol=rtol)
-                 and (not np.isfinite(p.Lz) or not np.isfinite(q.Lz) or math.isclose(p.Lz, q.Lz, rel_tol=rtol))]
+        match = [
+            q
+            for q in off
+            if math.isclose(q.gamma_dot, p.gamma_dot, rel_tol=rtol)
+            and (
+                not np.isfinite(p.Lz)
+                or not np.isfinite(q.Lz)
+                or math.isclose(p.Lz, q.Lz, rel_tol=rtol)
+            )
+        ]
         if not match:
             continue
         q = match[0]
         ts, te = relative_stress(p.tau, p.tau_err, q.tau, q.tau_err)
         if not np.isfinite(ts):
-            warnings.warn(f"tau_off <= 0 at gamma_dot={p.gamma_dot:g} (run {q.run}): tau* undefined; "
-                          "consider --carrier to include the carrier stress")
-        pairs.append({"gamma_dot": p.gamma_dot, "Ma": float(mason_number(p.gamma_dot, eta_f, M, mu_r)),
-                      "tau_on": p.tau, "tau_on_err": p.tau_err, "tau_off": q.tau, "tau_off_err": q.tau_err,
-                      "tau_star": float(ts), "tau_star_err": float(te), "run_on": p.run, "run_off": q.run})
+            warnings.warn(
+                f"tau_off <= 0 at gamma_dot={p.gamma_dot:g} (run {q.run}): tau* undefined; "
+                "consider --carrier to include the carrier stress"
+            )
+        pairs.append(
+            {
+                "gamma_dot": p.gamma_dot,
+                "Ma": float(mason_number(p.gamma_dot, eta_f, M, mu_r)),
+                "tau_on": p.tau,
+                "tau_on_err": p.tau_err,
+                "tau_off": q.tau,
+                "tau_off_err": q.tau_err,
+                "tau_star": float(ts),
+                "tau_star_err": float(te),
+                "run_on": p.run,
+                "run_off": q.run,
+            }
+        )
     return FlowCurve(on, off, fit_on, fit_off, newton, eta_f, M, mu_r, pairs, skipped)

@@ -115,14 +115,18 @@ class BlockingResult:
     M: np.ndarray  # Jonsson statistic per level
     threshold: np.ndarray  # chi2 0.99 quantile per level
     rho: float = 0.0  # lag-1 autocorrelation of the chosen block means
-    sem_raw: float = float("nan")  # SE at the chosen level before the residual-correlation correction
+    sem_raw: float = float(
+        "nan"
+    )  # SE at the chosen level before the residual-correlation correction
 
     @property
     def tau_int(self) -> float:
         """Integrated autocorrelation time estimate (samples): (SE/SE_0)^2 / 2."""
         if self.sems[0] <= 0:
             return float("nan")
-        return 0.5 * (self.sem / self.sems[0]) ** 2  # (1 + 2 sum rho) / 2 convention: tau_int ~ 1/2 for white noise
+        return (
+            0.5 * (self.sem / self.sems[0]) ** 2
+        )  # (1 + 2 sum rho) / 2 convention: tau_int ~ 1/2 for white noise
 
 
 def blocking(y, min_blocks: int = 8, alpha: float = 0.01, correct: bool = True) -> BlockingResult:
@@ -164,11 +168,23 @@ def blocking(y, min_blocks: int = 8, alpha: float = 0.01, correct: bool = True) 
     # (block means treated as AR(1): var of mean x (1+rho)/(1-rho)); rho clipped to [0, 0.5]
     rho = min(max(rhos[k], 0.0), 0.5) if correct else 0.0
     fac = math.sqrt((1.0 + rho) / (1.0 - rho))
-    return BlockingResult(mean=mu, sem=float(sems_a[k] * fac), sem_err=float(dsems[k] * fac), level=k,
-                          block_size=int(sizes[k]), n_blocks=int(nbl[k]), converged=converged,
-                          sizes=np.array(sizes), nblocks=np.array(nbl), sems=sems_a,
-                          sem_errs=np.array(dsems), M=M, threshold=q, rho=float(rhos[k]),
-                          sem_raw=float(sems_a[k]))
+    return BlockingResult(
+        mean=mu,
+        sem=float(sems_a[k] * fac),
+        sem_err=float(dsems[k] * fac),
+        level=k,
+        block_size=int(sizes[k]),
+        n_blocks=int(nbl[k]),
+        converged=converged,
+        sizes=np.array(sizes),
+        nblocks=np.array(nbl),
+        sems=sems_a,
+        sem_errs=np.array(dsems),
+        M=M,
+        threshold=q,
+        rho=float(rhos[k]),
+        sem_raw=float(sems_a[k]),
+    )
 
 
 # ------------------------------------------------------------------------------------------
@@ -184,7 +200,7 @@ def moving_average(y, window: int) -> np.ndarray:
         raise ValueError("window must be positive")
     if len(y) >= window:
         c = np.cumsum(np.insert(y, 0, 0.0))
-        out[window - 1:] = (c[window:] - c[:-window]) / window
+        out[window - 1 :] = (c[window:] - c[:-window]) / window
     return out
 
 
@@ -211,8 +227,9 @@ class TrendResult:
     significant: bool  # p_value < alpha: the kept part drifts
 
 
-def trend(y, block_size: int = 1, alpha: float = 0.01, min_blocks: int = 8,
-          rho: float = 0.0) -> TrendResult:
+def trend(
+    y, block_size: int = 1, alpha: float = 0.01, min_blocks: int = 8, rho: float = 0.0
+) -> TrendResult:
     """Test the series ``y`` for a linear drift: least-squares line through its means of
     ``block_size`` consecutive samples (the blocking plateau's size, so that the block means
     are nearly uncorrelated), slope t-test with n_blocks - 2 degrees of freedom. The block
@@ -224,9 +241,10 @@ def trend(y, block_size: int = 1, alpha: float = 0.01, min_blocks: int = 8,
     bs = max(1, min(int(block_size), len(y) // max(min_blocks, 1)))
     n = len(y) // bs
     if n < 4:
-        return TrendResult(float("nan"), float("nan"), float("nan"), float("nan"), n, bs,
-                           alpha, False)
-    Y = y[len(y) - n * bs:].reshape(n, bs).mean(axis=1)  # drop the oldest remainder
+        return TrendResult(
+            float("nan"), float("nan"), float("nan"), float("nan"), n, bs, alpha, False
+        )
+    Y = y[len(y) - n * bs :].reshape(n, bs).mean(axis=1)  # drop the oldest remainder
     x = (np.arange(n) + 0.5) * bs
     xc = x - x.mean()
     sxx = float(np.sum(xc * xc))
@@ -263,8 +281,11 @@ class SteadyResult:
     def steady(self) -> bool:
         """Every check passed: MSER minimum inside the searched range, blocking plateau
         found, and no significant trend in the kept part."""
-        return bool(self.converged and self.transient_ok
-                    and (self.trend is None or not self.trend.significant))
+        return bool(
+            self.converged
+            and self.transient_ok
+            and (self.trend is None or not self.trend.significant)
+        )
 
     def to_dict(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k not in ("blocking", "paper")}
@@ -274,9 +295,16 @@ class SteadyResult:
         return d
 
 
-def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_blocks: int = 8,
-                 transient: Optional[int] = None, windows: Sequence[int] = PAPER_WINDOWS,
-                 trend_alpha: float = 0.01) -> SteadyResult:
+def steady_state(
+    y,
+    t=None,
+    batch: int = 5,
+    max_fraction: float = 0.5,
+    min_blocks: int = 8,
+    transient: Optional[int] = None,
+    windows: Sequence[int] = PAPER_WINDOWS,
+    trend_alpha: float = 0.01,
+) -> SteadyResult:
     """Steady value of ``y`` with an error bar.
 
     Drops the transient found by MSER-``batch`` (or ``transient`` samples if given), then
@@ -299,14 +327,25 @@ def steady_state(y, t=None, batch: int = 5, max_fraction: float = 0.5, min_block
         n0, ok = int(transient), True
     tail = y[n0:]
     b = blocking(tail, min_blocks=min_blocks)
-    tr = trend(tail, block_size=b.block_size, alpha=trend_alpha, min_blocks=min_blocks,
-               rho=b.rho)
+    tr = trend(tail, block_size=b.block_size, alpha=trend_alpha, min_blocks=min_blocks, rho=b.rho)
     if t is not None:
         t = np.asarray(t, float)
         t_tr = float(t[n0]) if n0 < len(t) else float("nan")
     else:
         t_tr = float(n0)
     paper = {int(w): tail_mean(y, w) for w in windows}
-    return SteadyResult(mean=b.mean, err=b.sem, n_samples=len(tail), n_transient=n0, t_transient=t_tr,
-                        block_size=b.block_size, n_blocks=b.n_blocks, converged=b.converged,
-                        transient_ok=ok, tau_int=b.tau_int, paper=paper, blocking=b, trend=tr)
+    return SteadyResult(
+        mean=b.mean,
+        err=b.sem,
+        n_samples=len(tail),
+        n_transient=n0,
+        t_transient=t_tr,
+        block_size=b.block_size,
+        n_blocks=b.n_blocks,
+        converged=b.converged,
+        transient_ok=ok,
+        tau_int=b.tau_int,
+        paper=paper,
+        blocking=b,
+        trend=tr,
+    )

@@ -25,7 +25,9 @@ class Table:
     the ``# Time-averaged data for fix ID`` line (or None).
     """
 
-    def __init__(self, names: Sequence[str], data: np.ndarray, fix_id: Optional[str] = None, source: str = ""):
+    def __init__(
+        self, names: Sequence[str], data: np.ndarray, fix_id: Optional[str] = None, source: str = ""
+    ):
         self.names = list(names)
         self.short = [strip_prefix(n) for n in self.names]
         self.data = np.asarray(data, float).reshape(-1, len(self.names))
@@ -46,7 +48,9 @@ class Table:
         low = [n.lower() for n in self.short]
         if s.lower() in low:
             return low.index(s.lower())
-        raise KeyError(f"column {name!r} not in table {self.source} (columns: {', '.join(self.names)})")
+        raise KeyError(
+            f"column {name!r} not in table {self.source} (columns: {', '.join(self.names)})"
+        )
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.data[:, self.index(name)]
@@ -176,14 +180,18 @@ def read_ave_time(path, columns: Optional[Sequence[str]] = None) -> Table:
             elif columns is not None:
                 names = list(columns)
             else:
-                raise TableFormatError(f"{path}: no header line ('# TimeStep ...') before data; "
-                                       "not a fix ave/time file?")
+                raise TableFormatError(
+                    f"{path}: no header line ('# TimeStep ...') before data; "
+                    "not a fix ave/time file?"
+                )
         toks = s.split()
         try:
             vals = [float(t) for t in toks]
         except ValueError:
             if not rows:
-                raise TableFormatError(f"{path}:{lineno}: non-numeric data {s[:60]!r}; not a fix ave/time file?")
+                raise TableFormatError(
+                    f"{path}:{lineno}: non-numeric data {s[:60]!r}; not a fix ave/time file?"
+                )
             bad.append(lineno)
             continue
         if len(vals) != len(names):
@@ -194,7 +202,15 @@ def read_ave_time(path, columns: Optional[Sequence[str]] = None) -> Table:
         raise TableFormatError(f"{path}: no data rows")
     if bad:
         if bad == [max(i for i, ln in enumerate(lines, 1) if ln.strip())]:
-            warnings.warn(f"{path}: truncated last row (line {bad[0]}) skipped", TruncatedFrameWarning, stacklevel=2)
+            warnings.warn(
+                f"{path}: truncated last row (line {bad[0]}) skipped",
+                TruncatedFrameWarning,
+                stacklevel=2,
+            )
         else:
-            warnings.warn(f"{path}: {len(bad)} malformed rows skipped (lines {bad[:5]}...)", UserWarning, stacklevel=2)
+            warnings.warn(
+                f"{path}: {len(bad)} malformed rows skipped (lines {bad[:5]}...)",
+                UserWarning,
+                stacklevel=2,
+            )
     return Table(names, np.array(rows, float).reshape(-1, len(names)), fix_id, path)

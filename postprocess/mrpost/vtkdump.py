@@ -18,15 +18,20 @@ import numpy as np
 
 from .dumps import DumpFormatError, Frame
 
-
-_VTK_VECTOR_NAMES = {"v": ("vx", "vy", "vz"), "f": ("fx", "fy", "fz"),
-                     "omega": ("omegax", "omegay", "omegaz"), "tq": ("tqx", "tqy", "tqz"),
-                     "x": ("x", "y", "z"), "mu": ("mux", "muy", "muz")}
+_VTK_VECTOR_NAMES = {
+    "v": ("vx", "vy", "vz"),
+    "f": ("fx", "fy", "fz"),
+    "omega": ("omegax", "omegay", "omegaz"),
+    "tq": ("tqx", "tqy", "tqz"),
+    "x": ("x", "y", "z"),
+    "mu": ("mux", "muy", "muz"),
+}
 
 
 def _vtk_dataset_with_points(obj):
     """First dataset with points in obj (descending into multiblock datasets)."""
     import vtk
+
     if isinstance(obj, vtk.vtkMultiBlockDataSet):
         for i in range(obj.GetNumberOfBlocks()):
             sub = _vtk_dataset_with_points(obj.GetBlock(i))
@@ -48,7 +53,8 @@ def is_box_file(path) -> bool:
 
 
 def box_file(path) -> str:
-    """The bounding-box file of the VTK frame ``path``: ``mr_10000.vtk`` -> ``mr_boundingBox_10000.vtk``
+    """The bounding-box file of the VTK frame ``path``:
+    ``mr_10000.vtk`` -> ``mr_boundingBox_10000.vtk``
     (LIGGGHTS puts ``boundingBox_`` where the ``*`` of the dump's file name was)."""
     folder, name = os.path.split(os.fspath(path))
     stem, ext = os.path.splitext(name)
@@ -61,6 +67,7 @@ def box_file(path) -> str:
 def read_box_file(path) -> np.ndarray:
     """(3, 2) lo/hi bounds from a LIGGGHTS bounding-box file (a 2x2x2 rectilinear grid)."""
     import vtk
+
     r = vtk.vtkRectilinearGridReader()
     r.SetFileName(os.fspath(path))
     r.Update()
@@ -97,16 +104,20 @@ def boundary_from_log(vtk_path) -> Optional[tuple]:
 def _check_boundary(boundary, path) -> tuple:
     flags = tuple(boundary.split()) if isinstance(boundary, str) else tuple(boundary)
     flags = tuple(f * 2 if len(f) == 1 else f for f in flags)
-    ok = len(flags) == 3 and all(len(f) == 2 and set(f) <= set("pfsm") and
-                                 (f[0] == "p") == (f[1] == "p") for f in flags)
+    ok = len(flags) == 3 and all(
+        len(f) == 2 and set(f) <= set("pfsm") and (f[0] == "p") == (f[1] == "p") for f in flags
+    )
     if not ok:
-        raise ValueError(f"{path}: boundary {boundary!r} is not three LIGGGHTS boundary flags "
-                         "(e.g. 'p f f' or 'pp ff ff')")
+        raise ValueError(
+            f"{path}: boundary {boundary!r} is not three LIGGGHTS boundary flags "
+            "(e.g. 'p f f' or 'pp ff ff')"
+        )
     return flags
 
 
-def read_vtk(path, timestep: Optional[int] = None, sort: bool = True, box=None,
-             boundary=None) -> Frame:
+def read_vtk(
+    path, timestep: Optional[int] = None, sort: bool = True, box=None, boundary=None
+) -> Frame:
     """Read one ``dump custom/vtk`` file (``.vtk`` legacy, ``.vtp``, ``.vtu``, ``.vtm``) with VTK.
 
     Point arrays become columns: scalars keep their name; a vector array ``NAME`` becomes
@@ -125,8 +136,9 @@ def read_vtk(path, timestep: Optional[int] = None, sort: bool = True, box=None,
         import vtk
         from vtk.util.numpy_support import vtk_to_numpy
     except ImportError as exc:  # pragma: no cover
-        raise ImportError("reading VTK dumps needs the 'vtk' Python module "
-                          "(Debian: python3-vtk9, PyPI: vtk)") from exc
+        raise ImportError(
+            "reading VTK dumps needs the 'vtk' Python module " "(Debian: python3-vtk9, PyPI: vtk)"
+        ) from exc
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(path)
@@ -193,7 +205,8 @@ def read_vtk(path, timestep: Optional[int] = None, sort: bool = True, box=None,
     if box is None:
         raise DumpFormatError(
             f"{path}: no box: LIGGGHTS writes it to {os.path.basename(box_file(path))} beside the "
-            "frame, which is missing; give the box (mrpost: --box XLO XHI YLO YHI ZLO ZHI)")
+            "frame, which is missing; give the box (mrpost: --box XLO XHI YLO YHI ZLO ZHI)"
+        )
     box = np.asarray(box, float).reshape(3, 2)
     if boundary is None:
         boundary = boundary_from_log(path)
@@ -201,7 +214,8 @@ def read_vtk(path, timestep: Optional[int] = None, sort: bool = True, box=None,
         raise DumpFormatError(
             f"{path}: periodicity unknown: VTK files do not record it and no log.liggghts with a "
             "'boundary' command was found beside the frame or one folder up; give it "
-            "(mrpost: --boundary 'p f f')")
+            "(mrpost: --boundary 'p f f')"
+        )
     boundary = _check_boundary(boundary, path)
     if timestep is None:
         fd = ds.GetFieldData()

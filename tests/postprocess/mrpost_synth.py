@@ -30,6 +30,7 @@ SPEEDS = [0.07, 0.21, 0.35, 0.49]
 def ar1(n: int, phi: float, sigma_x: float = 1.0, mean: float = 0.0, seed=None) -> np.ndarray:
     """AR(1) series x_t = phi x_{t-1} + e_t with stationary std ``sigma_x``."""
     from scipy.signal import lfilter
+
     rng = np.random.default_rng(seed)
     se = sigma_x * math.sqrt(1.0 - phi * phi)
     e = rng.normal(0.0, se, n)
@@ -38,7 +39,8 @@ def ar1(n: int, phi: float, sigma_x: float = 1.0, mean: float = 0.0, seed=None) 
 
 
 def ar1_sem(n: int, phi: float, sigma_x: float = 1.0) -> float:
-    """Asymptotic standard error of the mean of an AR(1) series: sigma_x sqrt((1+phi)/((1-phi) n))."""
+    """Asymptotic standard error of the mean of an AR(1) series:
+    sigma_x sqrt((1+phi)/((1-phi) n))."""
     return sigma_x * math.sqrt((1.0 + phi) / ((1.0 - phi) * n))
 
 
@@ -49,8 +51,13 @@ def write_ave_time(path, names, data, fix_id="stress"):
         fh.write(f"# Time-averaged data for fix {fix_id}\n")
         fh.write("# " + " ".join(names) + "\n")
         for row in data:
-            fh.write(" ".join(str(int(v)) if i == 0 and names[0].lower() == "timestep" else f"{v:.10g}"
-                              for i, v in enumerate(row)) + "\n")
+            fh.write(
+                " ".join(
+                    str(int(v)) if i == 0 and names[0].lower() == "timestep" else f"{v:.10g}"
+                    for i, v in enumerate(row)
+                )
+                + "\n"
+            )
 
 
 def dump_text(frames, columns, boundary="pp ff ff"):
@@ -60,7 +67,9 @@ def dump_text(frames, columns, boundary="pp ff ff"):
     out = []
     for ts, box, data in frames:
         n = len(next(iter(data.values())))
-        out.append(f"ITEM: TIMESTEP\n{ts}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS {boundary}\n")
+        out.append(
+            f"ITEM: TIMESTEP\n{ts}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS {boundary}\n"
+        )
         for d in range(3):
             out.append(f"{box[d][0]:.10e} {box[d][1]:.10e}\n")
         out.append("ITEM: ATOMS " + " ".join(columns) + "\n")
@@ -73,7 +82,9 @@ def dump_text(frames, columns, boundary="pp ff ff"):
     return "".join(out)
 
 
-def couette_frame(n_chain=8, tilt_deg=0.0, x0=32.5e-6, with_walls=True, lx=60e-6, ly=10e-6, lz=None, seed=0):
+def couette_frame(
+    n_chain=8, tilt_deg=0.0, x0=32.5e-6, with_walls=True, lx=60e-6, ly=10e-6, lz=None, seed=0
+):
     """A shear cell: wall spheres (types 2, 3) at z=0 and z=lz, one chain of type-1 particles
     from the lower wall upwards, plus some isolated particles. Returns (box, data dict)."""
     rng = np.random.default_rng(seed)
@@ -94,15 +105,38 @@ def couette_frame(n_chain=8, tilt_deg=0.0, x0=32.5e-6, with_walls=True, lx=60e-6
         rows.append((1, 5e-6 + 8e-6 * k, 2.5e-6, lz / 2 + rng.uniform(-1e-6, 1e-6), R_P))
     rows = np.array(rows)
     n = len(rows)
-    data = {"id": np.arange(1, n + 1, dtype=float), "type": rows[:, 0], "x": rows[:, 1], "y": rows[:, 2],
-            "z": rows[:, 3], "radius": rows[:, 4],
-            "vx": rng.normal(size=n), "vy": rng.normal(size=n), "vz": rng.normal(size=n),
-            "f_mag[1]": np.zeros(n), "f_mag[2]": np.zeros(n), "f_mag[3]": np.where(rows[:, 0] == 1, 3.0e-11, 0.0)}
+    data = {
+        "id": np.arange(1, n + 1, dtype=float),
+        "type": rows[:, 0],
+        "x": rows[:, 1],
+        "y": rows[:, 2],
+        "z": rows[:, 3],
+        "radius": rows[:, 4],
+        "vx": rng.normal(size=n),
+        "vy": rng.normal(size=n),
+        "vz": rng.normal(size=n),
+        "f_mag[1]": np.zeros(n),
+        "f_mag[2]": np.zeros(n),
+        "f_mag[3]": np.where(rows[:, 0] == 1, 3.0e-11, 0.0),
+    }
     box = np.array([[0.0, lx], [0.0, ly], [-R_W, lz + R_W]])
     return box, data
 
 
-DUMP_COLUMNS = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "f_mag[1]", "f_mag[2]", "f_mag[3]"]
+DUMP_COLUMNS = [
+    "id",
+    "type",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "radius",
+    "f_mag[1]",
+    "f_mag[2]",
+    "f_mag[3]",
+]
 
 
 def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=1.0):
@@ -114,7 +148,17 @@ def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=
     t = steps * 1e-9
     Lx, Ly = 125e-6, 25e-6
     fx_up = y * Lx * Ly
-    cols = ["TimeStep", "v_time", "v_Fx_up", "v_Fz_up", "v_Fx_lo", "v_Fz_lo", "v_tau_up", "v_tau_lo", "v_gdot"]
+    cols = [
+        "TimeStep",
+        "v_time",
+        "v_Fx_up",
+        "v_Fz_up",
+        "v_Fx_lo",
+        "v_Fz_lo",
+        "v_tau_up",
+        "v_tau_lo",
+        "v_gdot",
+    ]
     data = np.column_stack([steps, t, fx_up, 0 * y, -fx_up, 0 * y, y, y, np.full(n, gdot)])
     return cols, data
 
@@ -134,13 +178,39 @@ def make_sweep(root, seed=1, with_dump=True):
             d = os.path.join(root, name)
             os.makedirs(d, exist_ok=True)
             with open(os.path.join(d, "params.json"), "w") as fh:
-                json.dump({"V": V, "Lz": LZ, "field": field, "H": 7957.7 if field == "on" else 0.0, "seed": k}, fh)
+                json.dump(
+                    {
+                        "V": V,
+                        "Lz": LZ,
+                        "field": field,
+                        "H": 7957.7 if field == "on" else 0.0,
+                        "seed": k,
+                    },
+                    fh,
+                )
             cols, data = stress_series(tau, seed=100 + k, gdot=gd)
             write_ave_time(os.path.join(d, "stress.txt"), cols, data, fix_id="stress")
             err = 0.02 * tau + 0.5
-            pts.append(mio.RunPoint(name, field, V, LZ, gd, tau + rng.normal(0, err), err, 16, 1.5e-4, "done"))
+            pts.append(
+                mio.RunPoint(
+                    name, field, V, LZ, gd, tau + rng.normal(0, err), err, 16, 1.5e-4, "done"
+                )
+            )
             k += 1
-    pts.append(mio.RunPoint("run_broken", "on", 0.6, LZ, 0.6 / LZ, float("nan"), float("nan"), 0, float("nan"), "failed"))
+    pts.append(
+        mio.RunPoint(
+            "run_broken",
+            "on",
+            0.6,
+            LZ,
+            0.6 / LZ,
+            float("nan"),
+            float("nan"),
+            0,
+            float("nan"),
+            "failed",
+        )
+    )
     mio.write_sweep_csv(os.path.join(root, "sweep.csv"), pts)
     if with_dump:
         frames = []
@@ -150,4 +220,3 @@ def make_sweep(root, seed=1, with_dump=True):
         with open(os.path.join(root, pts[0].run, "particles.dump"), "w") as fh:
             fh.write(dump_text(frames, DUMP_COLUMNS))
     return pts
-

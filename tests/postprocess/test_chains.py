@@ -104,7 +104,14 @@ def test_ring_around_periodic_box_is_flagged():
 
 def frame_from(box, data):
     cols = list(data)
-    return Frame(0, len(data["id"]), box, ("pp", "ff", "ff"), cols, {k: np.asarray(v, float) for k, v in data.items()})
+    return Frame(
+        0,
+        len(data["id"]),
+        box,
+        ("pp", "ff", "ff"),
+        cols,
+        {k: np.asarray(v, float) for k, v in data.items()},
+    )
 
 
 def test_spanning_with_wall_spheres():

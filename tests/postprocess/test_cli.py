@@ -24,7 +24,13 @@ def nontrivial(path, min_bytes=2000):
 def test_python_m_help():
     env = dict(os.environ)
     env["PYTHONPATH"] = os.path.abspath(C.PKG) + os.pathsep + env.get("PYTHONPATH", "")
-    r = subprocess.run([sys.executable, "-m", "mrpost", "--help"], capture_output=True, text=True, env=env, timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-m", "mrpost", "--help"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
     assert r.returncode == 0
     for sub in ("stress", "flowcurve", "chains", "figures", "report"):
         assert sub in r.stdout
@@ -48,7 +54,9 @@ def test_flowcurve_text_and_csv(sweep_dir, capsys, tmp_path):
     assert "field on: Bingham fit over 4 points" in out
     assert "off-state viscosity" in out and "run_broken" in out
     assert len(mio.read_sweep_csv(out_csv)) == 8
-    assert nontrivial(str(tmp_path / "fc" / "flowcurve.png")) and nontrivial(str(tmp_path / "fc" / "mason.svg"))
+    assert nontrivial(str(tmp_path / "fc" / "flowcurve.png")) and nontrivial(
+        str(tmp_path / "fc" / "mason.svg")
+    )
 
 
 def test_chains_command(sweep_dir, tmp_path, capsys):
@@ -85,7 +93,19 @@ def test_figures_all_kinds(sweep_dir, tmp_path):
     assert nontrivial(str(out / "particles_snapshot_2000.svg"))
     assert cli.main(["-q", "figures", "chains", dump, "-o", str(out), "--formats", "png"]) == 0
     assert nontrivial(str(out / "particles_chains.png"))
-    assert cli.main(["-q", "figures", "stress", os.path.join(root, pts[1].run, "stress.txt"), "-o", str(out)]) == 0
+    assert (
+        cli.main(
+            [
+                "-q",
+                "figures",
+                "stress",
+                os.path.join(root, pts[1].run, "stress.txt"),
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
 
 
 def test_report(sweep_dir, tmp_path, capsys):
@@ -96,9 +116,11 @@ def test_report(sweep_dir, tmp_path, capsys):
     assert "[1/" in err and "report written" in err  # progress
     text = html_path.read_text()
     assert nontrivial(str(html_path), 50_000)
-    assert text.count("data:image/png;base64,") >= 2 + 2 * 8  # flow + mason + stress/blocking per run
+    assert (
+        text.count("data:image/png;base64,") >= 2 + 2 * 8
+    )  # flow + mason + stress/blocking per run
     assert "<img" in text and "src=\"http" not in text  # self-contained
-    fc = flow_curve(collect_points([os.path.join(root, "sweep.csv")]))
+    fc = flow_curve(collect_points([root]))  # a sweep folder: values from its run folders
     assert fmt_pm(fc.fit_on.tau0, fc.fit_on.tau0_err) in text
     assert fmt_pm(fc.fit_on.eta0, fc.fit_on.eta0_err) in text
     assert "Run run_off_V0.49" in text and "Parameters" in text and "run_broken" in text

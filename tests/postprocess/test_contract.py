@@ -1,4 +1,5 @@
 """The sweep contract (mrpost.contract): params.json, CSV columns, one status vocabulary."""
+
 import math
 from types import SimpleNamespace
 
@@ -8,8 +9,7 @@ from mrpost import contract as C
 
 
 def _res(n_blocks=10, err=1.0, steady=True):
-    return SimpleNamespace(mean=5.0, err=err, n_blocks=n_blocks, t_transient=1e-6,
-                           steady=steady)
+    return SimpleNamespace(mean=5.0, err=err, n_blocks=n_blocks, t_transient=1e-6, steady=steady)
 
 
 def test_vocabulary_and_ok_subset():
@@ -32,8 +32,10 @@ def test_status_of_result():
 
 def test_short_row_is_not_ok(tmp_path):
     """A short row (fewer than 2 blocks, NaN error) has a tau but must never be fitted."""
-    rows = [C.sweep_row("on_V1", "on", 1.0, 1e-4, result=_res()),
-            C.sweep_row("on_V2", "on", 2.0, 1e-4, result=_res(n_blocks=1, err=float("nan")))]
+    rows = [
+        C.sweep_row("on_V1", "on", 1.0, 1e-4, result=_res()),
+        C.sweep_row("on_V2", "on", 2.0, 1e-4, result=_res(n_blocks=1, err=float("nan"))),
+    ]
     assert rows[1]["status"] == "short" and rows[1]["tau"] == "5"
     p = C.write_sweep_csv(tmp_path / "sweep.csv", rows)
     pts = C.read_sweep_csv(p)
@@ -48,9 +50,12 @@ def test_done_row_with_nan_numbers_is_not_ok():
 
 
 def test_csv_round_trip_and_columns(tmp_path):
-    pts = [C.RunPoint("off_V0.1", "off", 0.1, 7e-5, 0.1 / 7e-5, 12.5, 0.25, 16, 2e-6, "done"),
-           C.RunPoint("on_V0.1", "on", 0.1, 7e-5, 0.1 / 7e-5, float("nan"), float("nan"),
-                      status="pending")]
+    pts = [
+        C.RunPoint("off_V0.1", "off", 0.1, 7e-5, 0.1 / 7e-5, 12.5, 0.25, 16, 2e-6, "done"),
+        C.RunPoint(
+            "on_V0.1", "on", 0.1, 7e-5, 0.1 / 7e-5, float("nan"), float("nan"), status="pending"
+        ),
+    ]
     p = C.write_sweep_csv(tmp_path / "s.csv", pts)
     assert open(p).readline().strip() == ",".join(C.CSV_COLUMNS)
     back = C.read_sweep_csv(p)
@@ -83,7 +88,7 @@ def test_params_round_trip(tmp_path):
     assert (d / C.PARAMS_FILE).exists()
     p = C.read_params(d)
     assert p["V"] == 0.5
-    assert C.param_lookup(p, "lz") == 7e-5          # found in vars, case-insensitive
+    assert C.param_lookup(p, "lz") == 7e-5  # found in vars, case-insensitive
     assert C.field_label(C.param_lookup(p, "field")) == "on"
     (d / C.PARAMS_FILE).write_text("{broken")
     with pytest.raises(C.ContractError, match="not valid JSON"):

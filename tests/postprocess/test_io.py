@@ -1,4 +1,5 @@
-"""Readers: dump custom (column order, frames, truncation, errors), VTK round trip, ave/time, sweep CSV."""
+"""Readers: dump custom (column order, frames, truncation, errors), VTK round trip, ave/time,
+sweep CSV."""
 
 import os
 import warnings
@@ -40,7 +41,9 @@ def test_column_order_permutations_identical(tmp_path):
             ref = arrs
             for f, (ts, box, data) in zip(got, frames):
                 np.testing.assert_array_equal(f["x"], data["x"])
-                np.testing.assert_array_equal(f.moments(), np.column_stack([data[f"f_mag[{j}]"] for j in (1, 2, 3)]))
+                np.testing.assert_array_equal(
+                    f.moments(), np.column_stack([data[f"f_mag[{j}]"] for j in (1, 2, 3)])
+                )
         else:
             for a, b in zip(arrs, ref):
                 np.testing.assert_array_equal(a, b)
@@ -111,6 +114,7 @@ def test_corrupt_middle_frame_is_an_error(tmp_path):
 def _vtk_polydata(data):
     import vtk
     from vtk.util.numpy_support import numpy_to_vtk
+
     pts = vtk.vtkPoints()
     pts.SetData(numpy_to_vtk(np.column_stack([data["x"], data["y"], data["z"]]).copy(), deep=True))
     pd = vtk.vtkPolyData()
@@ -148,10 +152,14 @@ def test_vtk_round_trip(tmp_path, ext):
     fr = mio.read_vtk(p, box=box, boundary="p f f")
     assert fr.timestep == 2000 and fr.periodic == (True, False, False)
     np.testing.assert_array_equal(fr.box, box)
-    np.testing.assert_allclose(fr.positions, np.column_stack([data["x"], data["y"], data["z"]]), rtol=0, atol=0)
+    np.testing.assert_allclose(
+        fr.positions, np.column_stack([data["x"], data["y"], data["z"]]), rtol=0, atol=0
+    )
     np.testing.assert_array_equal(fr.radius, data["radius"])
     np.testing.assert_array_equal(fr.types, data["type"].astype(int))
-    np.testing.assert_array_equal(fr.moments(), np.column_stack([data[f"f_mag[{k}]"] for k in (1, 2, 3)]))
+    np.testing.assert_array_equal(
+        fr.moments(), np.column_stack([data[f"f_mag[{k}]"] for k in (1, 2, 3)])
+    )
     np.testing.assert_array_equal(fr["vx"], data["vx"])
 
 
@@ -165,8 +173,10 @@ def test_vtk_not_particles(tmp_path):
 
 def test_ave_time_by_name(tmp_path):
     p = tmp_path / "stress.txt"
-    p.write_text("# Time-averaged data for fix stress\n# TimeStep v_time v_Fx_up v_tau_up c_gd[2]\n"
-                 "1000 1e-06 2.0 3.5 7\n2000 2e-06 2.5 4.5 8\n3000 3e-06 2.")
+    p.write_text(
+        "# Time-averaged data for fix stress\n# TimeStep v_time v_Fx_up v_tau_up c_gd[2]\n"
+        "1000 1e-06 2.0 3.5 7\n2000 2e-06 2.5 4.5 8\n3000 3e-06 2."
+    )
     with pytest.warns(mio.TruncatedFrameWarning):
         t = mio.read_ave_time(p)
     assert t.fix_id == "stress"
@@ -205,6 +215,7 @@ def test_vtk_multiblock_with_box(tmp_path):
     """LIGGGHTS' custom/vtk .vtm: particles block plus a box block (rectilinear grid)."""
     vtk = pytest.importorskip("vtk")
     from vtk.util.numpy_support import numpy_to_vtk
+
     box, data = couette_frame(n_chain=4)
     mb = vtk.vtkMultiBlockDataSet()
     mb.SetNumberOfBlocks(2)

@@ -1,6 +1,7 @@
 """One estimator (issue 10 #2, issue 11 #3): the report's flow-curve table and its run sections
 show the same value for a run, --column is honoured with a sweep CSV present, and a rising
 series is reported as not steady."""
+
 import os
 import re
 
@@ -17,7 +18,7 @@ def _cells(html, run):
     """(tau cell of the run's row in the flow-curve table, 'steady τ' cell of its section)."""
     row = re.search(rf"<tr><td>{re.escape(run)}</td>(.*?)</tr>", html)
     table_tau = re.findall(r"<td>(.*?)</td>", row.group(1))[4]
-    sec = html[html.index(f'id="run-{run}"'):]
+    sec = html[html.index(f'id="run-{run}"') :]
     section_tau = re.search(r"<td>steady τ \(Pa\)</td><td>(.*?)</td>", sec).group(1)
     return table_tau, section_tau
 
@@ -37,7 +38,7 @@ def test_report_table_and_run_section_agree(sweep_dir, tmp_path):
         tab = mio.read_ave_time(os.path.join(root, p.run, "stress.txt"))
         r = steady_state(tab["tau_up"], t=tab["time"])
         assert table_tau == section_tau == fmt_pm(r.mean, r.err), p.run
-        assert table_tau != fmt_pm(p.tau, p.tau_err)           # not the CSV's number
+        assert table_tau != fmt_pm(p.tau, p.tau_err)  # not the CSV's number
         n += 1
     assert n == 8
 
@@ -50,7 +51,7 @@ def test_column_honoured_with_csv(sweep_dir):
     q = lo["run_on_V0.07"]
     # Fx_up = tau_up Lx Ly in the synthetic tables: the estimate scales with it
     assert p.tau > 0 and abs(q.tau / (p.tau * 125e-6 * 25e-6) - 1) < 1e-9
-    assert up["run_broken"].status == "failed"             # the plan's failed row is kept
+    assert up["run_broken"].status == "failed"  # the plan's failed row is kept
 
 
 def test_rising_run_is_not_steady_in_report(tmp_path):
@@ -61,15 +62,17 @@ def test_rising_run_is_not_steady_in_report(tmp_path):
     run = root / "run_on_V0.21"
     cols, data = S.stress_series(500.0, seed=7)
     i = cols.index("v_tau_up")
-    data[:, i] += np.linspace(0.0, 300.0, len(data))          # 10 sigma over the run
+    data[:, i] += np.linspace(0.0, 300.0, len(data))  # 10 sigma over the run
     S.write_ave_time(str(run / "stress.txt"), cols, data)
     pts = {p.run: p for p in collect_points([str(root)])}
     assert pts["run_on_V0.21"].status == "unconverged" and not pts["run_on_V0.21"].ok
     assert "run_on_V0.21" in [p.run for p in flow_curve(list(pts.values())).skipped]
-    html = open(build_report(str(root), str(tmp_path / "r.html"), dumps=False, progress=None),
-                encoding="utf-8").read()
-    sec = html[html.index('id="run-run_on_V0.21"'):]
-    sec = sec[:sec.index("<h2", 10)] if "<h2" in sec[10:] else sec
+    html = open(
+        build_report(str(root), str(tmp_path / "r.html"), dumps=False, progress=None),
+        encoding="utf-8",
+    ).read()
+    sec = html[html.index('id="run-run_on_V0.21"') :]
+    sec = sec[: sec.index("<h2", 10)] if "<h2" in sec[10:] else sec
     assert re.search(r"<td>steady state reached</td><td>NO: [^<]*</td>", sec)
-    other = html[html.index('id="run-run_on_V0.07"'):]
+    other = html[html.index('id="run-run_on_V0.07"') :]
     assert re.search(r"<td>steady state reached</td><td>yes</td>", other)

@@ -5,7 +5,14 @@ import pytest
 
 from mrpost.constants import MU0, M_SAT
 from mrpost import io as mio
-from mrpost.rheology import bingham_fit, collect_points, flow_curve, mason_number, newtonian_fit, relative_stress
+from mrpost.rheology import (
+    bingham_fit,
+    collect_points,
+    flow_curve,
+    mason_number,
+    newtonian_fit,
+    relative_stress,
+)
 
 import mrpost_synth as C
 
@@ -29,7 +36,7 @@ def test_bingham_recovers_parameters(seed):
 
 
 def test_bingham_reported_errors_are_honest():
-    """Over many noise draws the fitted parameters scatter by the reported sigma and are unbiased."""
+    """Over many noise draws the fitted parameters scatter by the reported sigma, unbiased."""
     est, errs = [], []
     for seed in range(300):
         g, t, e = noisy_line(400.0, 0.05, 1000 + seed)
@@ -67,7 +74,7 @@ def test_bingham_unweighted_and_errors():
 
 def test_mason_number_and_tau_star():
     ma = mason_number(7000.0, eta_f=1e-3, M=M_SAT)
-    assert ma == pytest.approx(1e-3 * 7000.0 / (4e-7 * np.pi * M_SAT ** 2))
+    assert ma == pytest.approx(1e-3 * 7000.0 / (4e-7 * np.pi * M_SAT**2))
     assert mason_number(1.0, M=2.0, mu_r=2.0) == pytest.approx(1e-3 / (MU0 * 8.0))
     r, e = relative_stress(100.0, 3.0, 10.0, 0.4)
     assert r == pytest.approx(10.0)
@@ -128,11 +135,11 @@ def test_bingham_matches_independent_wls():
     drop = bingham_fit(g, t, s2, missing="drop")
     sub = bingham_fit(g[keep], t[keep], s[keep])
     assert drop.n == 4 and drop.tau0 == pytest.approx(sub.tau0, rel=1e-12)
-    assert bingham_fit(g, t, s2).n == 6                       # default: median error
+    assert bingham_fit(g, t, s2).n == 6  # default: median error
     red = fit.chi2 / fit.dof
     birge = bingham_fit(g, t, s, scale="birge")
     np.testing.assert_allclose(birge.cov, fit.cov * max(1.0, red), rtol=1e-12)
-    big = bingham_fit(g, t, s / 10, scale="birge")             # chi2/dof >> 1: inflated
+    big = bingham_fit(g, t, s / 10, scale="birge")  # chi2/dof >> 1: inflated
     np.testing.assert_allclose(big.cov, bingham_fit(g, t, s / 10, scale=True).cov, rtol=1e-12)
     with pytest.raises(ValueError, match="scale="):
         bingham_fit(g, t, s, scale="sometimes")

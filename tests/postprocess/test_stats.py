@@ -10,7 +10,7 @@ from mrpost_synth import ar1, ar1_sem
 def test_blocking_ar1_matches_analytic():
     """phi = 0.9, N = 2^16: sigma_mean = sigma_x sqrt((1+phi)/(1-phi)/N). The estimator's own
     scatter is ~6 %; tolerance: every seed within 25 %, the mean of 10 seeds within 6 %."""
-    N, phi, sx = 2 ** 16, 0.9, 2.0
+    N, phi, sx = 2**16, 0.9, 2.0
     exact = ar1_sem(N, phi, sx)
     ratios = []
     for seed in range(10):
@@ -83,7 +83,7 @@ def test_rising_series_is_not_steady():
     """A steadily rising series (issue 11 #3): with the transient cut given (so MSER cannot
     object) the trend test on the kept part says no, for every seed; with MSER it says no too."""
     n = 2000
-    ramp = 4.0 * np.arange(n) / n            # 4 sigma over the run, AR(1) noise phi = 0.5
+    ramp = 4.0 * np.arange(n) / n  # 4 sigma over the run, AR(1) noise phi = 0.5
     for seed in range(20):
         y = ar1(n, 0.5, 1.0, seed=seed) + ramp
         r = steady_state(y, transient=0)

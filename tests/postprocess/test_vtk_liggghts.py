@@ -1,5 +1,6 @@
 """VTK dumps as LIGGGHTS writes them (issue 11 #1): the deck's custom/vtk frame and its text
 dump of the same step give the same box, periodicity, chains and moments."""
+
 import os
 import shutil
 import subprocess
@@ -25,9 +26,31 @@ def run_dir(tmp_path_factory):
         pytest.skip(f"no binary {BINARY}")
     d = tmp_path_factory.mktemp("vtkrun")
     deck = ROOT / "input_decks"
-    cmd = [str(BINARY), "-in", str(deck / "in.shear_cell"), "-var", "mrdir", str(deck),
-           "-var", "V", "0.488", "-var", "field", "on", "-var", "Lx", "25e-6",
-           "-var", "t_run", "2e-6", "-var", "ndump", "1000", "-screen", "none"]
+    cmd = [
+        str(BINARY),
+        "-in",
+        str(deck / "in.shear_cell"),
+        "-var",
+        "mrdir",
+        str(deck),
+        "-var",
+        "V",
+        "0.488",
+        "-var",
+        "field",
+        "on",
+        "-var",
+        "Lx",
+        "25e-6",
+        "-var",
+        "t_run",
+        "2e-6",
+        "-var",
+        "ndump",
+        "1000",
+        "-screen",
+        "none",
+    ]
     r = subprocess.run(cmd, cwd=d, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     assert (d / "vtk" / f"mr_{STEP}.vtk").exists() and (d / "dump.mr").exists()
@@ -42,8 +65,13 @@ def _text_frame(d, step):
 
 def _summary(ca):
     s = ca.summary()
-    return (s["n_chains"], s["max_size"], s["n_spanning"], ca.sizes.tolist(),
-            [round(c.tilt, 3) for c in ca.chains()])
+    return (
+        s["n_chains"],
+        s["max_size"],
+        s["n_spanning"],
+        ca.sizes.tolist(),
+        [round(c.tilt, 3) for c in ca.chains()],
+    )
 
 
 def test_vtk_frame_equals_text_dump(run_dir):
@@ -56,7 +84,7 @@ def test_vtk_frame_equals_text_dump(run_dir):
     np.testing.assert_array_equal(vf.ids, tf.ids)
     # the legacy VTK file is ASCII with 6 significant digits
     np.testing.assert_allclose(vf.positions, tf.positions, rtol=0, atol=1e-5 * 25e-6)
-    mt, mv = tf.moments(), vf.moments()             # f_mag[1-3] read as three columns
+    mt, mv = tf.moments(), vf.moments()  # f_mag[1-3] read as three columns
     assert np.abs(mt).max() > 0
     np.testing.assert_allclose(mv, mt, rtol=0, atol=1e-5 * np.abs(mt).max())
     ct, cv = analyse_frame(tf), analyse_frame(vf)
@@ -75,7 +103,7 @@ def test_cli_chains_vtk_equals_text(run_dir, capsys, monkeypatch):
     files = sorted(str(p) for p in Path("vtk").glob("*.vtk"))
     assert any(mio.is_box_file(f) for f in files)
     assert cli.main(["-q", "chains", *files]) == 0
-    assert len(capsys.readouterr().out.strip().splitlines()) == 1 + 11   # header + 11 frames
+    assert len(capsys.readouterr().out.strip().splitlines()) == 1 + 11  # header + 11 frames
 
 
 def test_vtk_without_box_or_boundary_is_refused(run_dir, tmp_path):
@@ -92,5 +120,5 @@ def test_vtk_without_box_or_boundary_is_refused(run_dir, tmp_path):
     assert fr.periodic == (True, False, False)
     with pytest.raises(ValueError, match="boundary 'p q f'"):
         mio.read_vtk(lone / src.name, boundary="p q f")
-    fr2 = mio.read_vtk(run_dir / "vtk" / src.name, boundary="p p p")   # given beats the log
+    fr2 = mio.read_vtk(run_dir / "vtk" / src.name, boundary="p p p")  # given beats the log
     assert fr2.periodic == (True, True, True)
