@@ -1,14 +1,18 @@
 """mrpost — post-processing for LIGGGHTS DEM simulations of magnetorheological fluids.
 
-Modules
--------
-io         readers: ``dump custom`` text (streamed), ``custom/vtk`` (via VTK), ``fix ave/time``,
-           sweep CSV and run folders
-stats      transient detection (MSER-5), Flyvbjerg–Petersen blocking, moving averages
-rheology   Bingham fit, off-state viscosity, Mason number, relative stress tau*
+Modules (each owns one job)
+---------------------------
+dumps      ``dump custom`` text files (streamed) and the ``Frame`` of every particle reader
+vtkdump    ``dump custom/vtk`` frames, their bounding-box files, the boundary from the run's log
+tables     ``fix ave/time`` tables and the segments of resumed runs
+contract   the sweep contract: run folders' ``params.json``, the CSV columns, the statuses
+io         one import for the readers above (re-exports)
+stats      the one steady-state estimator: MSER-5 cut, Flyvbjerg–Petersen blocking, trend test
+rheology   flow-curve points, the Bingham fit, off-state viscosity, Mason number, tau*
 chains     clusters of touching particles, size distribution, tilt, gap spanning
 figures    matplotlib figures (PNG and SVG)
 report     self-contained HTML report
+runner     the LIGGGHTS/mpirun command line, running in a folder, log parsing
 cli        the ``mrpost`` command
 """
 
