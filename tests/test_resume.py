@@ -111,3 +111,54 @@ def test_checkpoint_must_be_multiple_of_nout(tmp_path):
     p = subprocess.run(cmd(field="off", t_run="1e-7", checkpoint="750"), cwd=tmp_path,
                        capture_output=True, text=True, errors="replace", timeout=120)
     assert "checkpoint 750 must be a multiple of -var nout 500" in p.stdout
+
+
+def test_sigterm_mid_window_without_checkpoints_keeps_every_row(tmp_path):
+    """The default: no periodic checkpoints. The SIGTERM restart lands inside a table
+    window (an arbitrary step); the resumed run continues from the deck's restart at the
+    start of that window (mrtable.py), so the table has every row once, each a full nout-step
+    average, and the rows before the stop are the uninterrupted run's to the digit
+    (issue 11, item 2)."""
+    opts = dict(field="on", t_run="10e-6")
+    ref = tmp_path / "ref"
+    run(ref, **opts)
+    a = table(ref)
+    assert len(a) == 100 and a[-1, 0] == 50000
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    p = subprocess.Popen(cmd(**opts), cwd=cut, stdout=open(cut / "out1.txt", "w"),
+                         stderr=subprocess.STDOUT)
+    t0 = time.time()
+    while not (cut / "window_restart.b").exists() and p.poll() is None and time.time() - t0 < 120:
+        time.sleep(0.01)
+    time.sleep(0.137)                          # somewhere inside a window
+    assert p.poll() is None, "run ended before it could be stopped"
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 0
+    forced = [int(f.split("_")[-1].split(".")[0]) for f in os.listdir(cut)
+              if f.startswith("restart_forced_liggghts_")]
+    assert forced and not any(f.startswith("restart.") for f in os.listdir(cut))
+    out2 = run(cut, resume="yes", **opts)
+    step = int(out2.split("resumed from restart.")[1].split(":")[0])
+    assert step % 500 == 0 and forced[0] - 500 < step <= forced[0], (step, forced)
+    if forced[0] % 500:
+        assert "set aside" in out2 and (cut / f"restart_forced.{forced[0]}.unused").exists()
+    b = table(cut)
+    np.testing.assert_array_equal(b[:, 0], a[:, 0])        # every row once
+    upto = a[:, 0] <= step
+    np.testing.assert_array_equal(b[upto], a[upto])
+    assert np.all(np.isfinite(b))
+
+
+def test_resume_with_nothing_on_a_row_starts_again(tmp_path):
+    """Stopped inside the first window (no restart on a row yet): the resume starts the run
+    from step 0 instead of continuing from a mid-window state."""
+    folder = tmp_path / "r"
+    folder.mkdir()
+    (folder / "restart_forced_liggghts_137.data").write_bytes(b"x")
+    (folder / "stress.seg137.txt").write_text("# stale\n")
+    out = run(folder, field="off", t_run="2e-7", nout="500", resume="yes")
+    assert "starts again from step 0" in out and "resumed from" not in out
+    assert not (folder / "stress.seg137.txt").exists()
+    t = table(folder)
+    np.testing.assert_array_equal(t[:, 0], [500, 1000])
