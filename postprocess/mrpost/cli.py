@@ -382,16 +382,13 @@ def _chain_rows(a, files, progress):
     from .chains import chain_time_series
 
     frames = _io.iter_frames(files, start=a.start, stop=a.stop, every=a.every, **_vtk_kw(a))
-    return chain_time_series(
-        frames,
-        progress=progress,
-        tol=a.tol,
-        particle_types=a.types,
-        lower_type=a.lower_type,
-        upper_type=a.upper_type,
-        z_lo=a.z_lo,
-        z_hi=a.z_hi,
-    )
+    return chain_time_series(frames, progress=progress, **_chain_kw(a))
+
+
+def _chain_kw(a) -> dict:
+    """The chain-analysis options of the command line (:func:`mrpost.chains.analyse_frame`)."""
+    return dict(tol=a.tol, particle_types=a.types, lower_type=a.lower_type,
+                upper_type=a.upper_type, z_lo=a.z_lo, z_hi=a.z_hi)
 
 
 def cmd_chains(a, progress):
@@ -485,15 +482,7 @@ def cmd_figures(a, progress):
                 if not got:
                     raise SystemExit(f"{f}: no frame {a.frame}")
                 fr = got[0]
-            ca = analyse_frame(
-                fr,
-                tol=a.tol,
-                particle_types=a.types,
-                lower_type=a.lower_type,
-                upper_type=a.upper_type,
-                z_lo=a.z_lo,
-                z_hi=a.z_hi,
-            )
+            ca = analyse_frame(fr, **_chain_kw(a))
             base = os.path.join(
                 out, f"{os.path.splitext(os.path.basename(f))[0]}_snapshot_{fr.timestep}"
             )
