@@ -1,9 +1,9 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """liggghts-mr demo: chains form in a field, then a small suspension is sheared
 with the field on and off; prints the wall stress of each with its error bar
 and the carrier's own stress beside it.  A couple of minutes on 2 cores.
 
-  /usr/bin/python3 examples/demo.py [--dir demo_runs]
+  .venv/bin/python examples/demo.py [--dir demo_runs]
 
 Binary: $MR_LIGGGHTS or build/liggghts-mr (scripts/demo.sh builds it first).
 """
@@ -15,13 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import scenes  # noqa: E402
-from scenes import sweep  # noqa: E402
-
-sys.path.insert(0, str(HERE.parent / "postprocess"))
-from mrpost.io import read_dump  # noqa: E402
+import scenes
+from mrpost import stats
+from mrpost.io import read_ave_time, read_dump
 
 RP = 2e-6
 
@@ -53,7 +49,7 @@ def main(argv=None):
     wd = out / "chain_formation"
     scenes.run_scene("chain_formation", wd)
     n, gaps, zs = chain_summary(wd)
-    tab = sweep.read_table(wd / "chain.txt")
+    tab = read_ave_time(wd / "chain.txt")
     print(f"   {n} particles; centre distances of neighbours along z: "
           f"{gaps.min() * 1e6:.3f} .. {gaps.max() * 1e6:.3f} um (touching = {2 * RP * 1e6:.1f} um)")
     print(f"   chain from z = {zs[0] * 1e6:.2f} to {zs[-1] * 1e6:.2f} um, tilt from z "
@@ -66,19 +62,22 @@ def main(argv=None):
     names = ["suspension_on", "suspension_off"]
     with ThreadPoolExecutor(max_workers=2) as ex:
         list(ex.map(lambda nm: scenes.run_scene(nm, out / nm), names))
-    res = {nm: sweep.steady_stress(out / nm / "stress.txt") for nm in names}
+    res = {}
+    for nm in names:
+        t = read_ave_time(out / nm / "stress.txt")
+        res[nm] = stats.steady_state(t["tau_up"], t=t["time"])
     carrier = eta * V / Lz
     print(f"   {'field':6s} {'tau_zx (upper wall)':>24s} {'blocks':>7s} {'transient':>10s}")
     for nm in names:
         s = res[nm]
-        print(f"   {nm.split('_')[1]:6s} {s['tau']:>12.4g} +- {s['tau_err']:<8.2g} Pa "
-              f"{s['n_blocks']:>5d} {s['t_transient'] * 1e6:>8.2f} us")
+        print(f"   {nm.split('_')[1]:6s} {s.mean:>12.4g} +- {s.err:<8.2g} Pa "
+              f"{s.n_blocks:>5d} {s.t_transient * 1e6:>8.2f} us")
     print(f"   carrier stress eta_f gamma_dot = {carrier:.3g} Pa "
           f"(not in the wall contact stress; add it for the total)")
     on, off = res["suspension_on"], res["suspension_off"]
     print(f"   field on / (field off + carrier): "
-          f"{on['tau'] / (off['tau'] + carrier):.3g} (the MR effect at this shear rate)")
-    if off["tau"] == 0 and off["tau_err"] == 0:
+          f"{on.mean / (off.mean + carrier):.3g} (the MR effect at this shear rate)")
+    if off.mean == 0 and off.err == 0:
         print("   field off: no particle touched a wall (they follow their streamlines),\n"
               "   so the off-state stress of this model is the carrier's alone.")
     print(f"\ndemo done in {time.time() - t0:.0f} s; outputs (stress.txt, chain.txt, dumps, "

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """The paper's scenes (MODEL.md section 8): fast versions and paper-scale versions.
 
 Each scene is one deck of input_decks/ plus its -var settings.  The fast
@@ -10,17 +10,18 @@ tests and examples/demo.py use; --paper gives the paper's settings (hours).
   scenes.py suspension_on --paper --np 2 --dir /scratch/s28_on
   scenes.py flow_curve                 # a small sweep (input_decks/sweep.py)
 
-Binary: $MR_LIGGGHTS or build/liggghts-mr.  Python: /usr/bin/python3.
+Binary: $MR_LIGGGHTS or build/liggghts-mr.  Python: the project's venv (.venv/bin/python).
 """
 import argparse
 import subprocess
 import sys
 from pathlib import Path
 
+from mrpost import runner, stats
+from mrpost.io import read_ave_time
+
 ROOT = Path(__file__).resolve().parent.parent
 DECKS = ROOT / "input_decks"
-sys.path.insert(0, str(DECKS))
-import sweep  # noqa: E402  (steady_stress, read_table)
 
 # A tiny shear cell: 5 x 5 wall spheres per wall (25 x 25 um), film 20 um.
 TINY = dict(Lx="25e-6", Ly="25e-6", Lz="20e-6", phi="0.15", seed="1")
@@ -49,33 +50,25 @@ FLOW_PAPER = ["-n", "8", "--fields", "on,off", "--var=t_run=50e-6"]
 
 
 def binary():
-    return sweep.default_binary()
+    return runner.default_binary()
 
 
 def command(deck, variables, np_=1):
-    cmd = [binary(), "-in", str(DECKS / deck), "-log", "log.liggghts",
-           "-var", "mrdir", str(DECKS)]
-    for k, v in variables.items():
-        cmd += ["-var", k, str(v)]
-    if np_ > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(np_)] + cmd
-    return cmd
+    variables = dict(mrdir=DECKS, python=sys.executable, **variables)
+    return runner.liggghts_command(runner.default_binary(), DECKS / deck, variables, np_=np_)
 
 
 def run_scene(name, workdir, paper=False, np_=1, extra=None, quiet=True, timeout=None):
-    """Run one scene in workdir; returns the CompletedProcess (raises on failure)."""
+    """Run one scene in workdir; returns the runner.RunResult (raises on failure)."""
     deck, variables = (PAPER if paper else FAST)[name]
     variables = dict(variables, **(extra or {}))
-    workdir = Path(workdir)
-    workdir.mkdir(parents=True, exist_ok=True)
-    proc = subprocess.run(command(deck, variables, np_), cwd=workdir, capture_output=True,
-                          text=True, timeout=timeout)
-    if proc.returncode != 0:
-        raise RuntimeError(f"scene {name} failed ({proc.returncode}) in {workdir}:\n"
-                           + (proc.stdout + proc.stderr)[-3000:])
+    res = runner.run(command(deck, variables, np_), workdir, timeout=timeout)
+    if res.returncode != 0:
+        raise RuntimeError(f"scene {name} failed ({res.returncode}) in {workdir}: "
+                           f"{res.error()}\n" + res.output[-3000:])
     if not quiet:
-        print(proc.stdout[-1500:])
-    return proc
+        print(res.stdout[-1500:])
+    return res
 
 
 def main(argv=None):
@@ -96,12 +89,13 @@ def main(argv=None):
     if a.scene == "flow_curve":
         args = (FLOW_PAPER if a.paper else FLOW_FAST) + ["--out", str(wd), "--jobs",
                                                          str(a.jobs), "--np", str(a.np)]
-        return sweep.main(args)
+        return subprocess.call([sys.executable, str(DECKS / "sweep.py")] + args)
     run_scene(a.scene, wd, a.paper, a.np, quiet=False)
     if a.scene.startswith("suspension"):
-        s = sweep.steady_stress(wd / "stress.txt")
-        print(f"{a.scene}: steady tau_zx = {s['tau']:.4g} +- {s['tau_err']:.2g} Pa "
-              f"({s['n_blocks']} blocks after a transient of {s['t_transient']:.3g} s)")
+        tab = read_ave_time(wd / "stress.txt")
+        s = stats.steady_state(tab["tau_up"], t=tab["time"])
+        print(f"{a.scene}: steady tau_zx = {s.mean:.4g} +- {s.err:.2g} Pa "
+              f"({s.n_blocks} blocks after a transient of {s.t_transient:.3g} s)")
     else:
         print(f"{a.scene}: chain.txt, stress.txt, dump.chain and vtk/ in {wd}")
     return 0

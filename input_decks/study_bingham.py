@@ -1,8 +1,9 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Bingham fit of a sweep CSV (sweep.py): tau = tau0 + eta0 * gamma_dot for the
-field-on rows (weighted least squares, weights 1/tau_err^2; parameter errors from
-the covariance, scaled by sqrt(chi2/dof) when that exceeds 1), and the off-state
-effective viscosity tau/gamma_dot (weighted mean) with the carrier's eta_f beside.
+field-on rows with an ok status (mrpost.rheology.bingham_fit: weighted least squares,
+weights 1/tau_err^2; parameter errors from the covariance, scaled by sqrt(chi2/dof) when
+that exceeds 1), and the off-state effective viscosity tau/gamma_dot (weighted mean) with
+the carrier's eta_f beside.
 Prints Markdown.
 
   study_bingham.py SWEEP.csv [--eta 1e-3]
@@ -12,44 +13,29 @@ Run mode (the flow curve with a rate-dependent `every`):
   study_bingham.py --run OUT [-n 8] [--gdot-min 1e3] [--gdot-max 1e5] [--fields on,off]
                    [--strain-per-reuse 7.0e-5] [--kmax 50] [--jobs 2] [--var NAME=VALUE ...]
 
-runs every (field, rate) as its own one-run sweep.py folder OUT/<field>_g<rate>/ (resumable),
---jobs at a time, field-on runs with `-var every k`, k = min(kmax, floor(s/(gamma_dot dt))):
+runs every (field, rate) as its own one-run sweep (sweep.run_sweeps) in
+OUT/<field>_g<rate>/ (resumable), --jobs at a time, field-on runs with `-var every k`,
+k = min(kmax, floor(s/(gamma_dot dt))):
 the shear strain over which the magnetic forces are reused stays <= s (7.0e-5 is
 k = 50 at 7011 1/s, dt 2e-10, the largest k tested in study_every.py).  Then it merges the
 CSVs into OUT/all/sweep.csv (run folders linked beside it, so `mrpost flowcurve/figures/report
 OUT/all` read them) and prints the tables below for OUT/all/sweep.csv.
 """
 import argparse
-import csv
 import math
 import os
-import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-
-def wls_line(x, y, s):
-    """(a, b, cov, chi2, dof) of y = a + b x with errors s."""
-    s = np.where(s > 0, s, np.nan)
-    ok = np.isfinite(s)
-    x, y, s = x[ok], y[ok], s[ok]
-    w = 1.0 / s ** 2
-    A = np.column_stack([np.ones_like(x), x])
-    cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    a, b = cov @ (A.T @ (w * y))
-    chi2 = float(np.sum(w * (y - a - b * x) ** 2))
-    return a, b, cov, chi2, len(x) - 2
+import sweep
+from mrpost import contract, rheology
 
 
-HERE = Path(__file__).resolve().parent
-
-
-def run_sweeps(a):
+def plan_cases(a):
+    """[(field, gamma_dot, k, SweepPlan)], slowest first."""
     out = Path(a.run).resolve()
-    out.mkdir(parents=True, exist_ok=True)
     extra = dict(kv.split("=", 1) for kv in a.var)
     dt = float(extra.get("dt", "2e-10"))
     rates = list(np.logspace(math.log10(a.gdot_min), math.log10(a.gdot_max), a.n))
@@ -59,46 +45,35 @@ def run_sweeps(a):
             k = max(1, min(a.kmax, int(math.floor(a.strain_per_reuse / (g * dt) + 1e-9))))
             cases.append((field, g, k if field != "off" else 1))
     cases.sort(key=lambda c: (c[0] != "on", -c[1]))   # slowest first
+    kw = dict(binary=a.binary) if a.binary else {}
+    if a.deck:
+        kw["deck"] = a.deck
+    return [(f, g, k, sweep.SweepPlan(out=out / f"{f}_g{g:.4g}", gdot=[g], fields=[f],
+                                      vars=dict(extra, every=k), report=120, **kw))
+            for f, g, k in cases]
 
-    def one(c):
-        field, g, k = c
-        d = out / f"{field}_g{g:.4g}"
-        cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(d), "--gdot", f"{g:.10g}",
-               "--fields", field, "--jobs", "1", "--report", "120", f"--var=every={k}"]
-        cmd += [f"--var={kv}" for kv in a.var]
-        if a.binary:
-            cmd += ["--binary", a.binary]
-        if a.deck:
-            cmd += ["--deck", a.deck]
-        print("start", field, f"{g:.4g}", "every", k, flush=True)
-        with open(out / f"{field}_g{g:.4g}.sweep.txt", "a") as log:
-            rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-        print("end  ", field, f"{g:.4g}", "rc", rc, flush=True)
-        return d
 
-    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        dirs = list(ex.map(one, cases))
+def run_sweeps(a):
+    out = Path(a.run).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    cases = plan_cases(a)
+    sweep.run_sweeps([c[3] for c in cases], a.jobs,
+                     [out / f"{f}_g{g:.4g}.sweep.txt" for f, g, k, _ in cases])
     allp = out / "all"
     allp.mkdir(exist_ok=True)
-    rows, fields = [], None
-    for d in dirs:
-        p = d / "sweep.csv"
+    rows = []
+    for *_, plan in cases:
+        p = plan.out / "sweep.csv"
         if not p.exists():
             continue
-        with open(p) as f:
-            r = csv.DictReader(f)
-            fields = r.fieldnames
-            for row in r:
-                rows.append(row)
-                link = allp / row["run"]
-                if not link.exists() and (d / row["run"]).is_dir():
-                    os.symlink(d / row["run"], link)
-    with open(allp / "sweep.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=fields)
-        w.writeheader()
-        w.writerows(rows)
+        for row in contract.read_sweep_csv(p):
+            rows.append(row)
+            link = allp / row.run
+            if not link.exists() and (plan.out / row.run).is_dir():
+                os.symlink(plan.out / row.run, link)
+    contract.write_sweep_csv(allp / "sweep.csv", rows)
     print(f"merged {len(rows)} runs into {allp / 'sweep.csv'}\n")
-    for field, g, k in sorted(cases):
+    for field, g, k, _ in sorted(cases, key=lambda c: c[:3]):
         print(f"  {field} gamma_dot {g:.4g} 1/s: every {k}")
     print()
     return str(allp / "sweep.csv")
@@ -125,27 +100,26 @@ def main(argv=None):
         a.csv = run_sweeps(a)
     if not a.csv:
         ap.error("give SWEEP.csv or --run OUT")
-    rows = [r for r in csv.DictReader(open(a.csv)) if r["status"] == "done"]
-    print("| field | gamma_dot (1/s) | tau (Pa) | err (Pa) | blocks | transient (us) | eta_f*gamma_dot (Pa) |")
+    rows = [r for r in contract.read_sweep_csv(a.csv) if r.ok]
+    print("| field | gamma_dot (1/s) | tau (Pa) | err (Pa) | blocks | transient (us) "
+          "| eta_f*gamma_dot (Pa) |")
     print("|---|---|---|---|---|---|---|")
-    for r in sorted(rows, key=lambda r: (r["field"], float(r["gamma_dot"]))):
-        g = float(r["gamma_dot"])
-        print(f"| {r['field']} | {g:.4g} | {float(r['tau']):.4g} | {float(r['tau_err']):.2g} | "
-              f"{r['n_blocks']} | {float(r['t_transient']) * 1e6:.2f} | {a.eta * g:.3g} |")
-    on = [r for r in rows if r["field"] == "on"]
+    for r in sorted(rows, key=lambda r: (r.field, r.gamma_dot)):
+        print(f"| {r.field} | {r.gamma_dot:.4g} | {r.tau:.4g} | {r.tau_err:.2g} | "
+              f"{r.n_blocks:.0f} | {r.t_transient * 1e6:.2f} | {a.eta * r.gamma_dot:.3g} |")
+    on = [r for r in rows if r.field == "on"]
     if len(on) >= 3:
-        x = np.array([float(r["gamma_dot"]) for r in on])
-        y = np.array([float(r["tau"]) for r in on])
-        s = np.array([float(r["tau_err"]) for r in on])
-        A, B, cov, chi2, dof = wls_line(x, y, s)
-        scale = max(1.0, math.sqrt(chi2 / dof)) if dof > 0 else 1.0
-        eA, eB = math.sqrt(cov[0, 0]) * scale, math.sqrt(cov[1, 1]) * scale
-        print(f"\nBingham fit (field on, {len(on)} rates): tau0 = {A:.4g} +- {eA:.2g} Pa, "
-              f"eta0 = {B:.4g} +- {eB:.2g} Pa s, chi2/dof = {chi2:.3g}/{dof}")
-    off = [r for r in rows if r["field"] == "off"]
+        # mrpost's Bingham fit; parameter errors scaled by sqrt(chi2/dof) when that exceeds 1
+        f = rheology.bingham_fit([r.gamma_dot for r in on], [r.tau for r in on],
+                                 [r.tau_err for r in on])
+        scale = max(1.0, math.sqrt(f.chi2_red)) if f.dof > 0 else 1.0
+        print(f"\nBingham fit (field on, {len(on)} rates): tau0 = {f.tau0:.4g} +- "
+              f"{f.tau0_err * scale:.2g} Pa, eta0 = {f.eta0:.4g} +- {f.eta0_err * scale:.2g} "
+              f"Pa s, chi2/dof = {f.chi2:.3g}/{f.dof}")
+    off = [r for r in rows if r.field == "off"]
     if off:
-        eff = np.array([float(r["tau"]) / float(r["gamma_dot"]) for r in off])
-        err = np.array([float(r["tau_err"]) / float(r["gamma_dot"]) for r in off])
+        eff = np.array([r.tau / r.gamma_dot for r in off])
+        err = np.array([r.tau_err / r.gamma_dot for r in off])
         if np.all(err == 0):
             print(f"\nField off: wall contact stress tau = {eff.max():.3g} Pa s * gamma_dot at "
                   f"every rate (all {len(off)} runs, zero error); carrier eta_f = {a.eta:g} Pa s")

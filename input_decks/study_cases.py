@@ -19,78 +19,67 @@ import argparse
 import json
 import math
 import os
-import re
-import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import sweep  # noqa: E402
+import sweep
+from mrpost import runner
 
 
 def folder_result(d):
-    """Steady stress, wall and loop time of the one-run sweep folder d (None: not run)."""
+    """Steady stress (sweep.steady_stress: mrpost's estimator), wall and loop time of the
+    one-run sweep folder d (None: not run)."""
     runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
     if not runs:
         return None
     r = runs[0]
     note = ""
     marker = r / "done"
+    log = (r / "log.liggghts").read_text(errors="replace") if (r / "log.liggghts").exists() else ""
     if not marker.exists():
         # A run whose LIGGGHTS finished all its steps ("=== done: N steps" printed after
         # `run`) but failed afterwards is kept and flagged: this happened when the deck
         # file was edited while the run was reading it (the lines after `run` changed).
-        log = (r / "log.liggghts").read_text(errors="replace") if (r / "log.liggghts").exists() else ""
-        if (r / "failed").exists() and any(ln.startswith("=== done: ") for ln in log.splitlines()):
+        if (r / "failed").exists() and sweep.finished(r):
             marker, note = r / "failed", "all steps done, failed after the run"
         else:
             return None
-    res = sweep.steady_stress(r / "stress.txt")
-    try:        # mrpost's estimate (MSER-5 + Flyvbjerg-Petersen blocking), beside
-        sys.path.insert(0, str(HERE.parent / "postprocess"))
-        from mrpost import io as mio, stats as mstats
-        tab = mio.read_ave_time(str(r / "stress.txt"))
-        st = mstats.steady_state(tab["tau_up"], t=tab["time"])
-        res["mp_tau"], res["mp_err"], res["mp_conv"] = st.mean, st.err, st.converged
-    except Exception as e:  # noqa: BLE001
-        print("mrpost:", e, file=sys.stderr)
-        res["mp_tau"] = res["mp_err"] = float("nan")
-        res["mp_conv"] = False
-    res["note"] = note
+    st = sweep.steady_stress(r / "stress.txt")
+    if st is None:
+        return None
+    res = dict(tau=st.mean, tau_err=st.err, n_blocks=st.n_blocks, t_transient=st.t_transient,
+               steady=st.steady, note=note)
     res["wall_s"] = json.loads(marker.read_text()).get("wall_s", float("nan"))
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps",
-                  (r / "log.liggghts").read_text(errors="replace"))
-    res["loop_s"] = float(m.group(1)) if m else float("nan")
-    res["steps"] = int(m.group(3)) if m else 0
-    res["every_line"] = next((ln for ln in (r / "log.liggghts").read_text(errors="replace").splitlines()
+    try:
+        t = runner.loop_timings(log)
+        res["loop_s"], res["steps"] = t["loop"], t["steps"]
+    except ValueError:
+        res["loop_s"], res["steps"] = float("nan"), 0
+    res["every_line"] = next((ln for ln in log.splitlines()
                               if ln.startswith("pair_style") and "every" in ln
                               and "$" not in ln), "")
     return res
 
 
-def run_case(out, name, seed, case_vars, a):
-    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out / f"{name}_s{seed}"),
-           "--V", a.V, "--fields", "on", "--jobs", "1", "--report", "120",
-           f"--var=seed={seed}", f"--var=t_run={a.t_run}", f"--var=dt={a.dt}"]
-    cmd += [f"--var={kv}" for kv in a.var] + [f"--var={kv}" for kv in case_vars]
-    if a.binary:
-        cmd += ["--binary", a.binary]
-    with open(out / f"{name}_s{seed}.sweep.txt", "a") as log:
-        print("start", f"{name}_s{seed}", " ".join(cmd), flush=True)
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-    print("end  ", f"{name}_s{seed}", "rc", rc, flush=True)
-    return rc
+def case_plan(out, name, seed, case_vars, a):
+    """The one-run sweep of (case, seed): field on at a.V, the study's and the case's
+    settings (lists of VAR=VAL)."""
+    variables = dict(seed=seed, t_run=a.t_run, dt=a.dt)
+    variables.update(kv.split("=", 1) for kv in list(a.var) + list(case_vars))
+    kw = dict(binary=a.binary) if a.binary else {}
+    return sweep.SweepPlan(out=out / f"{name}_s{seed}", V=[float(a.V)], fields=["on"],
+                           vars=variables, report=120, **kw)
 
 
 def run_all(out, cases, seeds, a, order=None):
-    """cases: {name: [var=value, ...]}; runs the missing (case, seed) pairs."""
+    """cases: {name: [var=value, ...]}; runs the missing (case, seed) pairs, a.jobs at a
+    time, each one's progress in OUT/<case>_s<seed>.sweep.txt."""
     todo = [(n, s) for n in (order or cases) for s in seeds]
-    with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-        rcs = list(ex.map(lambda q: run_case(out, q[0], q[1], cases[q[0]], a), todo))
+    plans = [case_plan(out, n, s, cases[n], a) for n, s in todo]
+    rcs = sweep.run_sweeps(plans, a.jobs, [out / f"{n}_s{s}.sweep.txt" for n, s in todo])
     if any(rcs):
         print("some cases failed:", rcs)
+    return rcs
 
 
 def paired(R, name, ref, seeds):

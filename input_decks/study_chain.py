@@ -1,58 +1,55 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Study: the chain-shear scene (in.chain: 10 spheres chained in the paper's field across a
 40 um film, then the lower wall at 0.122 m/s) against the dipole cutoff.
 
 Each (cutoff, seed) is one serial run in OUT/c<c>_s<seed>/ (a run with its `done` marker is
 not redone), --jobs at a time; the seed sets the chain's initial jitter. Reported per run,
-over the shear phase after its transient (MSER-5 cut of the upper-wall force, as
-sweep.steady_stress does for the stress): the mean upper-wall shear force Fx_up and the chain
-tilt from z, each with the standard error of 10 contiguous block means, the force against
+over the shear phase after its transient (mrpost.stats.steady_state, as for the sweep's
+stress: MSER-5 cut, blocking): the mean upper-wall shear force Fx_up and the chain
+tilt from z, each with its standard error, the force against
 the largest cutoff with the same seed, and the wall time of the run.
 
   study_chain.py --out /tmp/study/chain [--cutoffs 6 12 16 24] [--seeds 1 2] [--jobs 2]
   study_chain.py --out /tmp/study/chain --table
 """
 import argparse
-import subprocess
 import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from mrpost import runner, stats
+from mrpost.io import read_ave_time
+
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import sweep  # noqa: E402
 
 
 def run_one(out, c, seed, a):
     d = out / f"c{c:g}_s{seed}"
-    d.mkdir(parents=True, exist_ok=True)
     if (d / "done").exists():
         return 0
-    cmd = [a.binary, "-in", str(HERE / "in.chain"), "-log", "log.liggghts", "-screen", "none",
-           "-var", "V", a.V, "-var", "t_form", a.t_form, "-var", "t_shear", a.t_shear,
-           "-var", "nout", "500", "-var", "ndump", "100000", "-var", "cutoff", f"{c:g}",
-           "-var", "seed", str(seed), "-var", "mrdir", str(HERE)]
-    t0 = time.time()
-    rc = subprocess.call(cmd, cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
-    if rc == 0:
-        (d / "done").write_text(f"{time.time() - t0:.1f}\n")
-    print(f"cutoff {c:g} R, seed {seed}: rc {rc}", flush=True)
-    return rc
+    cmd = runner.liggghts_command(a.binary, HERE / "in.chain", dict(
+        V=a.V, t_form=a.t_form, t_shear=a.t_shear, nout=500, ndump=100000, cutoff=f"{c:g}",
+        seed=seed, mrdir=HERE), screen="none")
+    r = runner.run(cmd, d, stdout="stdout.txt", stderr="stderr.txt")
+    if r.returncode == 0:
+        (d / "done").write_text(f"{r.wall_s:.1f}\n")
+    print(f"cutoff {c:g} R, seed {seed}: rc {r.returncode}"
+          + (f": {r.error()}" if r.returncode else ""), flush=True)
+    return r.returncode
 
 
 def result(out, c, seed, t_form):
+    """Steady upper-wall force and chain tilt over the shear phase (mrpost.stats.steady_state,
+    its own transient cut for each)."""
     d = out / f"c{c:g}_s{seed}"
     if not (d / "done").exists():
         return None
-    tab = sweep.read_table(d / "chain.txt")
-    t = tab["v_time"]
+    tab = read_ave_time(d / "chain.txt")
+    t = tab["time"]
     shear = t > t_form
-    fx, tilt = tab["v_Fx_up"][shear], tab["v_tilt"][shear]
-    cut = sweep.mser_cut(fx)
-    F, Fe, _ = sweep.block_average(fx[cut:])
-    T, Te, _ = sweep.block_average(tilt[cut:])
-    return dict(F=F, Fe=Fe, T=T, Te=Te, t_cut=float(t[shear][cut]),
+    F = stats.steady_state(tab["Fx_up"][shear], t=t[shear])
+    T = stats.steady_state(tab["tilt"][shear], t=t[shear])
+    return dict(F=F.mean, Fe=F.err, T=T.mean, Te=T.err, t_cut=F.t_transient,
                 wall=float((d / "done").read_text()))
 
 
@@ -66,10 +63,10 @@ def main(argv=None):
     ap.add_argument("--t_form", default="10e-6")
     ap.add_argument("--t_shear", default="100e-6")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--binary", default=sweep.default_binary())
+    ap.add_argument("--binary", default=runner.default_binary())
     ap.add_argument("--table", action="store_true")
     a = ap.parse_args(argv)
-    a.binary = sweep.resolve_binary(a.binary)
+    a.binary = runner.resolve_binary(a.binary)
     out = Path(a.out).resolve()
     if not a.table:
         todo = [(c, q) for q in a.seeds for c in a.cutoffs]

@@ -13,9 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import study_cases  # noqa: E402
+import study_cases
 
 
 def main(argv=None):

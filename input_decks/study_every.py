@@ -17,22 +17,15 @@ import argparse
 import math
 import os
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-import study_cases  # noqa: E402
-import sweep  # noqa: E402
-from study_cases import folder_result  # noqa: E402
+import study_cases
+import sweep
+from study_cases import folder_result
 
 
 def case_name(k, seed):
     return f"k{k}_s{seed}"
-
-
-def run_case(out, k, seed, a):
-    return study_cases.run_case(out, f"k{k}", seed, [f"every={k}"], a)
 
 
 def case_result(out, k, seed):
@@ -42,27 +35,25 @@ def case_result(out, k, seed):
 def table(out, ks, seeds2):
     cases = [(k, 1) for k in ks] + [(k, 2) for k in seeds2]
     R = {c: case_result(out, *c) for c in cases}
-    print("| k | seed | tau (Pa) | err (Pa) | blocks | transient (us) | (tau_k - tau_1)/sqrt(e_k^2+e_1^2) "
-          "| wall (s) | loop (s) | ms/step | speed-up | mrpost tau +- err (Pa) | z (mrpost errors) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| k | seed | tau (Pa) | err (Pa) | blocks | transient (us) "
+          "| (tau_k - tau_1)/sqrt(e_k^2+e_1^2) | wall (s) | loop (s) | ms/step | speed-up |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for (k, s) in cases:
         r = R[(k, s)]
         if r is None:
-            print(f"| {k} | {s} | not run | | | | | | | | | | |")
+            print(f"| {k} | {s} | not run | | | | | | | | |")
             continue
         ref = R.get((1, s))
         if ref is not None and k != 1:
             z = (r["tau"] - ref["tau"]) / math.hypot(r["tau_err"], ref["tau_err"])
             zs = f"{z:+.2f}"
             sp = f"{ref['loop_s'] / r['loop_s']:.2f}"
-            zm = f"{(r['mp_tau'] - ref['mp_tau']) / math.hypot(r['mp_err'], ref['mp_err']):+.2f}"
         else:
-            zs, sp, zm = "-", ("1" if k == 1 else "-"), "-"
-        mp = f"{r['mp_tau']:.5g} +- {r['mp_err']:.3g}" + ("" if r["mp_conv"] else " (not converged)")
+            zs, sp = "-", ("1" if k == 1 else "-")
         msps = 1e3 * r["loop_s"] / r["steps"] if r["steps"] else float("nan")
         print(f"| {k} | {s} | {r['tau']:.5g} | {r['tau_err']:.3g} | {r['n_blocks']} | "
               f"{r['t_transient'] * 1e6:.2f} | {zs} | {r['wall_s']:.0f} | {r['loop_s']:.0f} | "
-              f"{msps:.3f} | {sp} | {mp} | {zm} |")
+              f"{msps:.3f} | {sp} |" + ("" if r["steady"] else " (not steady)"))
     # run-to-run scatter: seed 2 against seed 1 at the same k
     print("\nseed-to-seed scatter (same k): (tau_s2 - tau_s1)/sqrt(e1^2+e2^2)")
     for k in seeds2:
@@ -70,8 +61,7 @@ def table(out, ks, seeds2):
         if r1 and r2:
             d = r2["tau"] - r1["tau"]
             print(f"  k={k}: tau_s2 - tau_s1 = {d:+.4g} Pa = "
-                  f"{d / math.hypot(r1['tau_err'], r2['tau_err']):+.2f} combined errors "
-                  f"(mrpost: {(r2['mp_tau'] - r1['mp_tau']) / math.hypot(r1['mp_err'], r2['mp_err']):+.2f})")
+                  f"{d / math.hypot(r1['tau_err'], r2['tau_err']):+.2f} combined errors")
     print("\npair_style lines used:")
     for c in cases:
         if R[c]:
@@ -101,8 +91,9 @@ def main(argv=None):
         # longest first (k = 1), so the two cores stay busy to the end
         cases = sorted([(k, 1) for k in a.k] + [(k, 2) for k in a.seeds2],
                        key=lambda c: (c[0], c[1]))
-        with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-            rcs = list(ex.map(lambda c: run_case(out, c[0], c[1], a), cases))
+        plans = [study_cases.case_plan(out, f"k{k}", s, [f"every={k}"], a) for k, s in cases]
+        rcs = sweep.run_sweeps(
+            plans, a.jobs, [out / f"{case_name(k, s)}.sweep.txt" for k, s in cases])
         if any(rcs):
             print("some cases failed:", rcs)
     table(out, a.k, a.seeds2)

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Study: the effect of each model choice on the steady wall stress at one shear
 rate (issue 3).  Each (variant, field) is a one-run sweep.py folder
 OUT/<variant>_<field>/ (resumable: runs with `done` are kept); the cases run
@@ -23,15 +23,13 @@ reuse time k*dt of the magnetic forces (dt 4e-10: every k/2; dt 2.5e-11: every 8
 The 'reduced' cell is 25 x 25 um with the paper's film (Lz 69.6 um, 28 %).
 """
 import argparse
-import csv
 import math
 import os
-import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
+import sweep
+from mrpost import contract
 
 VARIANTS = {
     "base": {},
@@ -60,31 +58,25 @@ def cases(names, fields):
     return out
 
 
-def run_case(out, name, field, a):
+def case_plan(out, name, field, a):
     vars_ = dict(CELLS[a.cell], t_run=a.t_run, every=a.every, seed=a.seed, **VARIANTS[name])
     if "dt" in vars_:        # keep ~ the same sampling interval and reuse time k*dt
         r = 2e-10 / float(vars_["dt"])
         vars_["nout"] = str(max(1, round(1000 * r)))
         vars_["every"] = str(max(1, round(int(a.every) * r)))
-    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out / f"{name}_{field}"),
-           "--V", a.V, "--fields", field, "--jobs", "1", "--report", "120"]
-    cmd += [f"--var={k}={v}" for k, v in vars_.items()]
-    if a.binary:
-        cmd += ["--binary", a.binary]
+    kw = dict(binary=a.binary) if a.binary else {}
     if a.deck:
-        cmd += ["--deck", a.deck]
-    print("start", name, field, " ".join(cmd), flush=True)
-    with open(out / f"{name}_{field}.sweep.txt", "a") as log:
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-    print("end  ", name, field, "rc", rc, flush=True)
-    return rc
+        kw["deck"] = a.deck
+    return sweep.SweepPlan(out=out / f"{name}_{field}", V=[float(a.V)], fields=[field],
+                           vars=vars_, report=120, **kw)
 
 
 def read_row(out, name, field):
+    """The case's row of its sweep CSV (mrpost.contract.RunPoint), or None."""
     p = out / f"{name}_{field}" / "sweep.csv"
     if not p.exists():
         return None
-    rows = list(csv.DictReader(open(p)))
+    rows = contract.read_sweep_csv(p)
     return rows[0] if rows else None
 
 
@@ -98,15 +90,16 @@ def table(out, names, fields):
         if row is None:
             print(f"| {name} | {ch} | {field} | not run | | | | | |")
             continue
-        tt = f"{float(row['t_transient']) * 1e6:.2f}" if row["t_transient"] else ""
+        tt = f"{row.t_transient * 1e6:.2f}" if math.isfinite(row.t_transient) else ""
         z = ""
         base = read_row(out, "base", field)
-        if name != "base" and base and row["status"] == "done" and base["status"] == "done":
-            e = math.hypot(float(row["tau_err"]), float(base["tau_err"]))
-            d = float(row["tau"]) - float(base["tau"])
+        if name != "base" and base and row.ok and base.ok:
+            e = math.hypot(row.tau_err, base.tau_err)
+            d = row.tau - base.tau
             z = f"{d / e:+.2f}" if e > 0 else ("0 (both exact)" if d == 0 else "inf")
-        print(f"| {name} | {ch} | {field} | {row['tau']} | {row['tau_err']} | "
-              f"{row['n_blocks']} | {tt} | {z} | {row['status']} |")
+        cells = row.row()
+        print(f"| {name} | {ch} | {field} | {cells['tau']} | {cells['tau_err']} | "
+              f"{cells['n_blocks']} | {tt} | {z} | {row.status} |")
 
 
 def main(argv=None):
@@ -137,8 +130,8 @@ def main(argv=None):
         # longest first: field on before off, small dt first
         todo.sort(key=lambda c: (c[1] != "on", -1.0 / float(VARIANTS[c[0]].get("dt", 2e-10))))
         todo.sort(key=lambda c: c[1] != "on")
-        with ThreadPoolExecutor(max_workers=a.jobs) as ex:
-            rcs = list(ex.map(lambda c: run_case(out, c[0], c[1], a), todo))
+        rcs = sweep.run_sweeps([case_plan(out, n, f, a) for n, f in todo], a.jobs,
+                               [out / f"{n}_{f}.sweep.txt" for n, f in todo])
         if any(rcs):
             print("some cases failed:", rcs)
     table(out, names, fields)

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Flow-curve sweep of the shear cell: steady wall stress over V, field on and off.
 
 One command runs every (field, V) pair of the sweep with in.shear_cell, several at
@@ -6,10 +6,11 @@ a time (--jobs; each run may itself be an mpirun -np k, --np), shows progress,
 and writes one CSV of the steady stress with its error bar.  Each run has its
 own folder OUT/<run>/ holding params.json, the run's stress.txt and log, and a
 `done` marker written only when the run ended cleanly; a second call resumes:
-finished runs are not redone, unfinished ones continue from their newest restart
-(periodic ones with --var checkpoint=N, a multiple of nout; or the one LIGGGHTS
-writes when the sweep is interrupted, since the sweep stops its runs with SIGTERM),
-and start again from scratch only when there is none.
+finished runs are not redone, unfinished ones continue from their newest restart on a
+table row (input_decks/mrtable.py: a periodic one with --var checkpoint=N, the one
+LIGGGHTS writes on SIGTERM when it falls on a row, else the deck's restart of the start
+of the window the run was stopped in), and start again from scratch only when there is
+none.  The sweep stops its runs with SIGTERM when it is interrupted.
 The CSV is rebuilt from the run folders every time, one row per planned run.
 
   sweep.py --out sweep_paper                 # 8 shear rates 1e3..1e5 1/s, on and off
@@ -17,18 +18,18 @@ The CSV is rebuilt from the run folders every time, one row per planned run.
   sweep.py --out s --slurm sweep.sbatch      # write a Slurm job-array script instead
   sweep.py --out s --collect                 # only rebuild OUT/sweep.csv
 
-Steady stress: tau = upper-wall column v_tau_up of stress.txt (block means over
-nout steps).  The transient is cut by MSER-5 (the truncation point that
-minimises the standard error of the rest, White 1997), the rest is split into
-n_blocks contiguous blocks (default up to 10, each >= 2 samples) and
-tau_err = std(block means)/sqrt(n_blocks).  t_transient is the simulated time
-at the cut.  status: done | failed | pending | short (too few samples).
+Steady stress: tau = upper-wall column v_tau_up of stress.txt (block means over nout
+steps), by mrpost.stats.steady_state (MSER-5 transient cut, Flyvbjerg-Petersen blocking of
+the rest, trend test); t_transient is the simulated time at the cut.  Columns, params.json
+and the status words (done | unconverged | short | failed | pending) are mrpost.contract's.
 
-CSV columns: run,field,V,Lz,gamma_dot,tau,tau_err,n_blocks,t_transient,status
-Stdlib + numpy only.  Python: /usr/bin/python3.
+A run is done only when its log has the deck's final "=== done:" line: LIGGGHTS exits 0
+after SIGTERM too, and such a run is left to resume, not taken for finished.
+
+The studies call it as a library: run_sweep(SweepPlan(out=..., V=[...], vars={...})).
+Python: the project's venv (.venv/bin/python, which has mrpost).
 """
 import argparse
-import csv
 import json
 import math
 import os
@@ -38,19 +39,22 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "postprocess"))
-from mrpost.io import read_ave_time  # noqa: E402
-from mrpost.stats import mser  # noqa: E402
+import mrtable
+from mrpost import contract, runner, stats
+from mrpost.io import read_ave_time
 
+HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-CSV_COLUMNS = ["run", "field", "V", "Lz", "gamma_dot", "tau", "tau_err", "n_blocks",
-               "t_transient", "status"]
+CSV_COLUMNS = list(contract.CSV_COLUMNS)
 
 
 # ----------------------------------------------------------------- analysis
@@ -60,144 +64,132 @@ def read_table(path):
     return read_ave_time(path).as_dict(short=False)
 
 
-def mser_cut(x, batch=5):
-    """MSER-m truncation index into x (mrpost.stats.mser: the d, a multiple of batch,
-    minimising the variance of the batch means of x[d:] over (n - d)^2, searched over the
-    first half of the series)."""
-    return mser(np.asarray(x, dtype=float), batch=batch).truncation
-
-
-def block_average(x, max_blocks=10, min_len=2):
-    """(mean, standard error, number of blocks) of x from contiguous block means."""
-    x = np.asarray(x, dtype=float)
-    nb = min(max_blocks, len(x) // min_len)
-    if nb < 2:
-        return (float(np.mean(x)) if len(x) else float("nan")), float("nan"), nb
-    L = len(x) // nb
-    means = x[len(x) - nb * L:].reshape(nb, L).mean(axis=1)
-    return float(means.mean()), float(means.std(ddof=1) / math.sqrt(nb)), nb
-
-
-def steady_stress(table, column="v_tau_up", max_blocks=10):
-    """dict(tau, tau_err, n_blocks, t_transient, cut) of a stress table (dict or path)."""
-    if not isinstance(table, dict):
-        table = read_table(table)
-    x = table[column]
-    t = table["v_time"] if "v_time" in table else table["TimeStep"]
-    if len(x) < 4:
-        return dict(tau=float("nan"), tau_err=float("nan"), n_blocks=0,
-                    t_transient=float("nan"), cut=0, n=len(x))
-    cut = mser_cut(x)
-    mean, err, nb = block_average(x[cut:], max_blocks=max_blocks)
-    return dict(tau=mean, tau_err=err, n_blocks=nb, t_transient=float(t[cut]), cut=cut,
-                n=len(x))
+def steady_stress(path, column="tau_up"):
+    """mrpost.stats.steady_state of a run's stress table column (None: too few rows)."""
+    tab = read_ave_time(path)
+    try:
+        return stats.steady_state(tab[column], t=tab["time"] if "time" in tab else None)
+    except ValueError:
+        return None
 
 
 # ----------------------------------------------------------------- the plan
-def resolve_binary(b):
-    """A binary given as a path is made absolute (each run starts in its own folder); a
-    bare name is left to be found on PATH."""
-    return str(Path(b).resolve()) if os.sep in b else b
+@dataclass
+class SweepPlan:
+    """What to run: wall speeds V (m/s), or shear rates gdot (1/s, V = gdot Lz), or n rates
+    log-spaced in [gdot_min, gdot_max]; each for every field; vars: the deck's other -var
+    settings for every run; jobs runs at a time, each on np ranks."""
+    out: Path
+    V: Optional[Sequence[float]] = None
+    gdot: Optional[Sequence[float]] = None
+    gdot_min: float = 1e3
+    gdot_max: float = 1e5
+    n: int = 8
+    fields: Sequence[str] = ("on", "off")
+    vars: Dict[str, object] = field(default_factory=dict)
+    deck: str = str(HERE / "in.shear_cell")
+    binary: str = field(default_factory=runner.default_binary)
+    jobs: int = 1
+    np: int = 1
+    mpirun: Optional[Sequence[str]] = None     # the launcher (default: the runner's)
+    report: float = 30.0                       # progress report every so many seconds
+
+    def __post_init__(self):
+        self.out = Path(self.out).resolve()
+        self.deck = str(Path(self.deck).resolve())
+        self.binary = runner.resolve_binary(self.binary)
+        self.vars = {k: str(v) for k, v in self.vars.items()}
+        for k in ("V", "field", "mrdir"):
+            if k in self.vars:
+                raise ValueError(f"--var {k} is set by the sweep itself")
+        if self.jobs < 1 or self.np < 1:
+            raise ValueError("--jobs and --np must be >= 1")
+
+    @property
+    def Lz(self):
+        return float(self.vars.get("Lz", "69.6e-6"))
+
+    def runs(self):
+        Lz = self.Lz
+        if self.V:
+            Vs = [float(v) for v in self.V]
+        else:
+            g = [float(x) for x in self.gdot] if self.gdot else list(
+                np.logspace(math.log10(self.gdot_min), math.log10(self.gdot_max), self.n))
+            Vs = [gi * Lz for gi in g]
+        runs = []
+        for fld in self.fields:
+            for V in Vs:
+                params = dict(self.vars)
+                # the deck's helpers (mrtable.py) run with this python, which has mrpost
+                params.setdefault("python", sys.executable)
+                params.update(V=f"{V:.10g}", field=fld, mrdir=str(HERE))
+                runs.append(dict(run=run_name(fld, V), field=fld, V=V, Lz=Lz,
+                                 gamma_dot=V / Lz, params=params))
+        return runs
 
 
 def default_binary():
-    return resolve_binary(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr")))
+    return runner.default_binary()
 
 
 def run_name(field, V):
     return f"{field}_V{V:.6g}"
 
 
-def plan_runs(args):
-    Lz = float(args.vars.get("Lz", "69.6e-6"))
-    if args.V:
-        Vs = [float(v) for v in args.V]
-    else:
-        g = [float(x) for x in args.gdot] if args.gdot else list(
-            np.logspace(math.log10(args.gdot_min), math.log10(args.gdot_max), args.n))
-        Vs = [gi * Lz for gi in g]
-    runs = []
-    for field in args.fields:
-        for V in Vs:
-            params = dict(args.vars)
-            params.update(V=f"{V:.10g}", field=field, mrdir=str(HERE))
-            runs.append(dict(run=run_name(field, V), field=field, V=V, Lz=Lz,
-                             gamma_dot=V / Lz, params=params))
-    return runs
+def command(plan, run, resume=False):
+    variables = dict(run["params"], **({"resume": "yes"} if resume else {}))
+    return runner.liggghts_command(plan.binary, plan.deck, variables, np_=plan.np,
+                                   screen="screen.txt", launcher=plan.mpirun)
 
 
-def command(args, run, resume=False):
-    cmd = [args.binary, "-in", str(Path(args.deck).resolve()), "-log", "log.liggghts",
-           "-screen", "screen.txt"]
-    for k, v in run["params"].items():
-        cmd += ["-var", k, str(v)]
-    if resume:
-        cmd += ["-var", "resume", "yes"]
-    if args.np > 1:
-        cmd = shlex.split(args.mpirun) + ["-np", str(args.np)] + cmd
-    return cmd
-
-
-def write_params(rdir, args, run):
-    rdir.mkdir(parents=True, exist_ok=True)
-    meta = dict(run=run["run"], field=run["field"], V=run["V"], Lz=run["Lz"],
-                gamma_dot=run["gamma_dot"], deck=str(Path(args.deck).resolve()),
-                np=args.np, vars=run["params"], command=command(args, run))
-    (rdir / "params.json").write_text(json.dumps(meta, indent=1) + "\n")
+def write_params(rdir, plan, run):
+    contract.write_params(rdir, dict(
+        run=run["run"], field=run["field"], V=run["V"], Lz=run["Lz"],
+        gamma_dot=run["gamma_dot"], deck=plan.deck, np=plan.np, vars=run["params"],
+        command=command(plan, run)))
 
 
 # ----------------------------------------------------------------- CSV
 def csv_row(out, run):
     rdir = out / run["run"]
-    row = dict(run=run["run"], field=run["field"], V=f"{run['V']:.6g}", Lz=f"{run['Lz']:.6g}",
-               gamma_dot=f"{run['gamma_dot']:.6g}", tau="", tau_err="", n_blocks="",
-               t_transient="", status="pending")
+    key = dict(run=run["run"], field=run["field"], V=run["V"], Lz=run["Lz"],
+               gamma_dot=run["gamma_dot"])
     if (rdir / "done").exists():
         try:
-            s = steady_stress(rdir / "stress.txt")
+            res = steady_stress(rdir / "stress.txt")
         except (OSError, ValueError):
-            row["status"] = "failed"
-            return row
-        if s["n_blocks"] < 2:
-            row["status"] = "short"
-        else:
-            row["status"] = "done"
-        row.update(tau=f"{s['tau']:.6g}", tau_err=f"{s['tau_err']:.3g}",
-                   n_blocks=str(s["n_blocks"]), t_transient=f"{s['t_transient']:.4g}")
-    elif (rdir / "failed").exists():
-        row["status"] = "failed"
-    return row
+            return contract.sweep_row(**key, status="failed")
+        return contract.sweep_row(**key, result=res) if res is not None else \
+            contract.sweep_row(**key, status="short")
+    return contract.sweep_row(**key, status="failed" if (rdir / "failed").exists()
+                              else "pending")
 
 
 def write_csv(out, runs, name="sweep.csv"):
-    tmp = out / (name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
-        w.writeheader()
-        for run in runs:
-            w.writerow(csv_row(out, run))
-    os.replace(tmp, out / name)   # atomic: a kill never leaves a half CSV
-    return out / name
+    return Path(contract.write_sweep_csv(out / name, [csv_row(out, r) for r in runs]))
 
 
 # ----------------------------------------------------------------- diagnosis
 TS_WARN = re.compile(r"time-step is ([0-9.]+) % of (rayleigh|hertz) time")
 
 
+def _text(p):
+    return p.read_text(errors="replace") if p.exists() else ""
+
+
 def diagnose(rdir):
-    """What LIGGGHTS said about a run: its first ERROR line and the largest time step
-    fractions (of the Rayleigh and Hertz times) in its check/timestep/gran warnings and
-    errors, with the remedy when the time step is the cause.  {} when there is no log."""
-    log = rdir / "log.liggghts"
-    if not log.exists():
-        return {}
-    d = {"error": "", "rayleigh_pct": 0.0, "hertz_pct": 0.0, "hint": ""}
-    for line in log.read_text(errors="replace").splitlines():
-        for m in TS_WARN.finditer(line):
-            key = m.group(2) + "_pct"
-            d[key] = max(d[key], float(m.group(1)))
-        if line.startswith("ERROR") and not d["error"]:
-            d["error"] = line.strip()
+    """What LIGGGHTS said about a run: its first ERROR line (stderr first, then the log and
+    the screen file: mpirun and MPI_Abort often leave the cause in stderr only) and the
+    largest time step fractions (of the Rayleigh and Hertz times) in its check/timestep/gran
+    warnings and errors, with the remedy when the time step is the cause."""
+    log = _text(rdir / "log.liggghts")
+    d = {"error": runner.first_error(_text(rdir / "stderr.txt"), log,
+                                     _text(rdir / "screen.txt")),
+         "rayleigh_pct": 0.0, "hertz_pct": 0.0, "hint": ""}
+    for m in TS_WARN.finditer(log):
+        key = m.group(2) + "_pct"
+        d[key] = max(d[key], float(m.group(1)))
     if d["error"] and (TS_WARN.search(d["error"]) or d["rayleigh_pct"] > 100
                        or d["hertz_pct"] > 50):
         d["hint"] = ("the time step is too large for the contacts: reduce -var dt (about 10 % "
@@ -217,6 +209,11 @@ def diagnosis_text(d):
     return "; ".join(parts)
 
 
+def finished(rdir):
+    """The deck printed its last line ("=== done: N steps"): the run reached its end."""
+    return any(ln.startswith("=== done: ") for ln in _text(rdir / "log.liggghts").splitlines())
+
+
 # ----------------------------------------------------------------- local runner
 def stale_process(rdir):
     """Kill a liggghts-mr left running in rdir by an interrupted sweep (our own child)."""
@@ -234,20 +231,15 @@ def stale_process(rdir):
     pidf.unlink(missing_ok=True)
 
 
-def checkpoint_step(rdir):
-    """Newest restart the deck can continue from (periodic restart.N or the one LIGGGHTS
-    wrote on SIGTERM), or 0."""
-    steps = [0]
-    for p in rdir.glob("restart*"):
-        m = re.match(r"^restart(?:\.|_forced_liggghts_)(\d+)(?:\.data)?$", p.name)
-        if m:
-            steps.append(int(m.group(1)))
-    return max(steps)
+def resume_step(rdir, run):
+    """The step the deck will continue from (mrtable.resume_step: restarts on table rows
+    only), or 0."""
+    return mrtable.resume_step(rdir, int(float(run["params"].get("nout", 1000))))
 
 
 def reset_run(rdir):
     for p in rdir.iterdir():
-        if p.name == "params.json":
+        if p.name == contract.PARAMS_FILE:
             continue
         if p.is_dir():
             shutil.rmtree(p)
@@ -263,122 +255,173 @@ def expected_steps(run):
         return 0
 
 
-def progress_of(rdir):
-    """Rows in stress.txt (written when the run ends or the buffer fills)."""
-    try:
-        with open(rdir / "stress.txt") as f:
-            return sum(1 for line in f if line[:1] not in "#")
-    except OSError:
-        return 0
-
-
 def current_step(rdir):
-    """Last thermo step in screen.txt (the decks flush thermo output), or 0."""
+    """Last thermo step in the run's log (the screen file is block-buffered), or 0."""
+    return runner.last_thermo_step(rdir / "log.liggghts")
+
+
+class _Sweep:
+    """One plan's local run: starts, polls and ends its runs; stop: a threading.Event."""
+
+    def __init__(self, plan, stream, stop):
+        self.plan, self.stream, self.stop = plan, stream, stop
+        self.out = plan.out
+        self.runs = plan.runs()
+        self.active = {}
+
+    def say(self, msg):
+        print(msg, file=self.stream, flush=True)
+
+    def launch(self, run):
+        rdir = self.out / run["run"]
+        stale_process(rdir)
+        step = resume_step(rdir, run) if (rdir / contract.PARAMS_FILE).exists() and \
+            not (rdir / "failed").exists() else 0
+        if step:
+            self.say(f"  resume {run['run']} from its restart at step {step}")
+        else:
+            write_params(rdir, self.plan, run)
+            reset_run(rdir)
+            self.say(f"  start {run['run']}")
+        p = runner.start(command(self.plan, run, resume=bool(step)), rdir, stdout=None,
+                         stderr="stderr.txt")
+        (rdir / "running.pid").write_text(f"{p.pid}\n")
+        self.active[p.pid] = (p, run, time.time())
+
+    def reap(self, p, run, t0, nfin):
+        rdir = self.out / run["run"]
+        rc, dt = p.returncode, time.time() - t0
+        (rdir / "running.pid").unlink(missing_ok=True)
+        diag = diagnose(rdir)
+        if rc == 0 and not finished(rdir):
+            # LIGGGHTS exits 0 after SIGTERM: stopped from outside, not finished
+            self.say(f"[{nfin}/{len(self.runs)}] stopped {run['run']} after {dt:.1f} s before "
+                     f"its end (signal; exit code 0): left to resume on the next call")
+            return False
+        ok = rc == 0
+        (rdir / ("done" if ok else "failed")).write_text(
+            json.dumps(dict(returncode=rc, wall_s=dt, **diag)) + "\n")
+        row = csv_row(self.out, run)
+        self.say(f"[{nfin}/{len(self.runs)}] {'done' if ok else 'failed'} {run['run']} in "
+                 f"{dt:.1f} s: tau = {row['tau']} +- {row['tau_err']} Pa ({row['status']})")
+        if not ok or diag.get("rayleigh_pct") or diag.get("hertz_pct"):
+            self.say("  " + (diagnosis_text(diag) or f"exit code {rc}, no ERROR line in "
+                             f"{rdir / 'stderr.txt'} or {rdir / 'log.liggghts'}"))
+        return True
+
+    def progress(self):
+        parts = []
+        for p, run, t0 in self.active.values():
+            n, N = current_step(self.out / run["run"]), expected_steps(run)
+            parts.append(f"{run['run']} {100 * n / N:.0f}%" if N else run["run"])
+        self.say("  running: " + ", ".join(parts))
+
+    def halt(self):
+        self.say("sweep: interrupted; stopping the active runs (rerun to resume)")
+        for p, run, t0 in self.active.values():
+            try:
+                os.killpg(p.pid, signal.SIGTERM)
+            except OSError:
+                pass
+        for p, run, t0 in self.active.values():
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+            (self.out / run["run"] / "running.pid").unlink(missing_ok=True)
+
+    def __call__(self):
+        plan, runs = self.plan, self.runs
+        todo = [r for r in runs if not (self.out / r["run"] / "done").exists()]
+        nfin = len(runs) - len(todo)
+        self.say(f"sweep: {len(runs)} runs, {nfin} already done, {len(todo)} to run, "
+                 f"{plan.jobs} at a time, np {plan.np} each; folder {self.out}")
+        last_report = time.time()
+        try:
+            while (todo or self.active) and not self.stop.is_set():
+                while todo and len(self.active) < plan.jobs:
+                    self.launch(todo.pop(0))
+                self.stop.wait(0.2)
+                for pid, (p, run, t0) in list(self.active.items()):
+                    if p.poll() is None:
+                        continue
+                    del self.active[pid]
+                    nfin += self.reap(p, run, t0, nfin + 1)
+                    write_csv(self.out, runs)
+                if self.active and time.time() - last_report > plan.report:
+                    last_report = time.time()
+                    self.progress()
+        finally:
+            if self.active:
+                self.halt()
+        path = write_csv(self.out, runs)
+        self.say(f"sweep: wrote {path}")
+        return 1 if self.stop.is_set() else 0
+
+
+def _check_runs(plan):
+    names = [r["run"] for r in plan.runs()]
+    if len(set(names)) != len(names):
+        raise ValueError("two runs share a name (repeated V?)")
+    return names
+
+
+def run_sweep(plan, stream=None, stop=None):
+    """Run the plan's missing runs here (resumable; see the module doc) and write
+    OUT/sweep.csv.  stream: where the progress goes (default stdout); stop: a
+    threading.Event that stops the runs (SIGTERM, so they can resume).  In the main thread
+    without a stop, SIGINT and SIGTERM stop the sweep.  Returns 0, or 1 when stopped."""
+    names = _check_runs(plan)
+    runner.find_binary(plan.binary)
+    plan.out.mkdir(parents=True, exist_ok=True)
+    if not (plan.out / "sweep.json").exists():
+        (plan.out / "sweep.json").write_text(json.dumps(dict(runs=names), indent=1) + "\n")
+    own = stop is None and threading.current_thread() is threading.main_thread()
+    stop = stop or threading.Event()
+    old = {}
+    if own:
+        old = {s: signal.signal(s, lambda *a: stop.set()) for s in (signal.SIGINT,
+                                                                    signal.SIGTERM)}
     try:
-        with open(rdir / "screen.txt", "rb") as f:
-            f.seek(0, 2)
-            f.seek(max(0, f.tell() - 4096))
-            tail = f.read().decode(errors="replace").splitlines()
-    except OSError:
-        return 0
-    for line in reversed(tail):
-        parts = line.split()
-        if len(parts) > 3 and parts[0].isdigit() and parts[1].isdigit():
-            return int(parts[0])
-    return 0
-
-
-def run_local(args, out, runs):
-    todo = [r for r in runs if not (out / r["run"] / "done").exists()]
-    ndone0 = len(runs) - len(todo)
-    print(f"sweep: {len(runs)} runs, {ndone0} already done, {len(todo)} to run, "
-          f"{args.jobs} at a time, np {args.np} each; folder {out}", flush=True)
-    active = {}
-    nfin = ndone0
-    stop = {"flag": False}
-
-    def on_signal(signum, frame):
-        stop["flag"] = True
-    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    last_report = 0.0
-    try:
-        while (todo or active) and not stop["flag"]:
-            while todo and len(active) < args.jobs:
-                run = todo.pop(0)
-                rdir = out / run["run"]
-                stale_process(rdir)
-                ckpt = checkpoint_step(rdir) if (rdir / "params.json").exists() else 0
-                if ckpt and not (rdir / "failed").exists():
-                    print(f"  resume {run['run']} from its checkpoint at step {ckpt}", flush=True)
-                else:
-                    ckpt = 0
-                    write_params(rdir, args, run)
-                    reset_run(rdir)
-                p = subprocess.Popen(command(args, run, resume=bool(ckpt)), cwd=rdir,
-                                     stdout=subprocess.DEVNULL,
-                                     stderr=open(rdir / "stderr.txt", "w"),
-                                     start_new_session=True)
-                (rdir / "running.pid").write_text(f"{p.pid}\n")
-                active[p.pid] = (p, run, time.time())
-                if not ckpt:
-                    print(f"  start {run['run']}", flush=True)
-            time.sleep(0.2)
-            for pid, (p, run, t0) in list(active.items()):
-                rc = p.poll()
-                if rc is None:
-                    continue
-                rdir = out / run["run"]
-                dt = time.time() - t0
-                (rdir / "running.pid").unlink(missing_ok=True)
-                ok = rc == 0 and progress_of(rdir) > 0
-                marker = "done" if ok else "failed"
-                diag = diagnose(rdir)
-                (rdir / marker).write_text(json.dumps(dict(returncode=rc, wall_s=dt,
-                                                           **diag)) + "\n")
-                del active[pid]
-                nfin += 1
-                row = csv_row(out, run)
-                print(f"[{nfin}/{len(runs)}] {marker} {run['run']} in {dt:.1f} s: tau = "
-                      f"{row['tau']} +- {row['tau_err']} Pa", flush=True)
-                if not ok or diag.get("rayleigh_pct") or diag.get("hertz_pct"):
-                    print("  " + (diagnosis_text(diag) or f"exit code {rc}, no ERROR line in "
-                                  f"{rdir / 'log.liggghts'}"), flush=True)
-                write_csv(out, runs)
-            if active and time.time() - last_report > args.report:
-                last_report = time.time()
-                parts = []
-                for p, run, t0 in active.values():
-                    n, N = current_step(out / run["run"]), expected_steps(run)
-                    parts.append(f"{run['run']} {100 * n / N:.0f}%" if N else run["run"])
-                print("  running: " + ", ".join(parts), flush=True)
+        return _Sweep(plan, stream or sys.stdout, stop)()
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-        if active:
-            print("sweep: interrupted; stopping the active runs (rerun to resume)", flush=True)
-            for p, run, t0 in active.values():
-                try:
-                    os.killpg(p.pid, signal.SIGTERM)
-                except OSError:
-                    pass
-            for p, run, t0 in active.values():
-                try:
-                    p.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    os.killpg(p.pid, signal.SIGKILL)
-                (out / run["run"] / "running.pid").unlink(missing_ok=True)
-    path = write_csv(out, runs)
-    print(f"sweep: wrote {path}", flush=True)
-    return 1 if stop["flag"] else 0
+
+
+def run_sweeps(plans, jobs=1, streams=None):
+    """Run several plans (each typically one run), jobs at a time, sharing one stop (SIGINT
+    or SIGTERM to this process stops them all).  streams: a file name per plan that gets its
+    progress (appended), or None for stdout.  Returns the return codes."""
+    stop = threading.Event()
+    streams = streams or [None] * len(plans)
+
+    def one(q):
+        plan, name = q
+        if name is None:
+            return run_sweep(plan, stop=stop)
+        with open(name, "a") as f:
+            return run_sweep(plan, stream=f, stop=stop)
+    old = {}
+    if threading.current_thread() is threading.main_thread():
+        old = {s: signal.signal(s, lambda *a: stop.set()) for s in (signal.SIGINT,
+                                                                    signal.SIGTERM)}
+    try:
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as ex:
+            return list(ex.map(one, zip(plans, streams)))
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 # ----------------------------------------------------------------- Slurm
-def write_slurm(args, out, runs, path):
+def write_slurm(plan, runs, path, slurm_time="24:00:00", slurm_mpirun="srun"):
+    out = plan.out
     lines = ["#!/bin/bash",
              "#SBATCH --job-name=mr_sweep",
              f"#SBATCH --array=0-{len(runs) - 1}",
-             f"#SBATCH --ntasks={args.np}",
-             f"#SBATCH --time={args.slurm_time}",
+             f"#SBATCH --ntasks={plan.np}",
+             f"#SBATCH --time={slurm_time}",
              f"#SBATCH --output={out}/slurm-%A_%a.out",
              "# Written by input_decks/sweep.py: one array task per run; each task is one",
              "# mpirun in its run folder, skipped if the folder has a 'done' marker.",
@@ -388,10 +431,10 @@ def write_slurm(args, out, runs, path):
         lines.append(f"  {shlex.quote(str(out / run['run']))}")
     lines += [")", "CMDS=("]
     for run in runs:
-        write_params(out / run["run"], args, run)
-        cmd = command(args, run)
-        if args.np > 1:       # under Slurm: the allocation decides the ranks
-            cmd = shlex.split(args.slurm_mpirun) + cmd[cmd.index(args.binary):]
+        write_params(out / run["run"], plan, run)
+        cmd = command(plan, run)
+        if plan.np > 1:       # under Slurm: the allocation decides the ranks
+            cmd = shlex.split(slurm_mpirun) + cmd[cmd.index(plan.binary):]
         lines.append("  " + shlex.quote(" ".join(shlex.quote(c) for c in cmd)))
     lines += [")",
               'DIR="${RUNS[$SLURM_ARRAY_TASK_ID]}"',
@@ -400,7 +443,8 @@ def write_slurm(args, out, runs, path):
               '# a task killed at its time limit (Slurm sends SIGTERM first: LIGGGHTS then',
               '# writes a restart) continues from its newest restart when resubmitted',
               'RESUME=""',
-              'if ls restart.* restart_forced_liggghts_*.data >/dev/null 2>&1; then',
+              'if ls restart.* restart_forced_liggghts_*.data window_restart.* >/dev/null 2>&1',
+              'then',
               '  echo "resuming $DIR from its last restart"; RESUME="-var resume yes"',
               'else',
               '  find . -mindepth 1 ! -name params.json -delete',
@@ -408,29 +452,34 @@ def write_slurm(args, out, runs, path):
               't0=$(date +%s)',
               'eval "${CMDS[$SLURM_ARRAY_TASK_ID]} $RESUME"',
               'rc=$?',
-              'if [ $rc -eq 0 ] && [ -s stress.txt ]; then',
+              '# LIGGGHTS exits 0 after SIGTERM too: done only with the deck\'s last line',
+              'if [ $rc -eq 0 ] && grep -q "^=== done: " log.liggghts; then',
               '  echo "{\\"returncode\\": 0, \\"wall_s\\": $(( $(date +%s) - t0 ))}" > done',
-              'else',
+              'elif [ $rc -ne 0 ]; then',
               '  echo "{\\"returncode\\": $rc}" > failed',
               'fi',
               'exit $rc', ""]
     Path(path).write_text("\n".join(lines))
     os.chmod(path, 0o755)
-    print(f"sweep: wrote Slurm job array {path} ({len(runs)} tasks, {args.np} ranks each); "
+    print(f"sweep: wrote Slurm job array {path} ({len(runs)} tasks, {plan.np} ranks each); "
           f"submit with: sbatch {path}")
 
 
 # ----------------------------------------------------------------- main
 def parse(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    """(plan, options) from the command line."""
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="sweep_out", help="sweep folder (default sweep_out)")
     ap.add_argument("--deck", default=str(HERE / "in.shear_cell"))
     ap.add_argument("--binary", default=default_binary(),
-                    help="liggghts-mr (default $MR_LIGGGHTS or build/liggghts-mr)")
-    ap.add_argument("--fields", default="on,off", help="comma list of on,off,switch (default on,off)")
+                    help="liggghts-mr: a path, or a name looked up on PATH (default "
+                         "$MR_LIGGGHTS or build/liggghts-mr)")
+    ap.add_argument("--fields", default="on,off",
+                    help="comma list of on,off,switch (default on,off)")
     g = ap.add_mutually_exclusive_group()
-    g.add_argument("--V", nargs="+", help="wall speeds in m/s")
-    g.add_argument("--gdot", nargs="+", help="nominal shear rates V/Lz in 1/s")
+    g.add_argument("--V", nargs="+", type=float, help="wall speeds in m/s")
+    g.add_argument("--gdot", nargs="+", type=float, help="nominal shear rates V/Lz in 1/s")
     ap.add_argument("--gdot-min", type=float, default=1e3)
     ap.add_argument("--gdot-max", type=float, default=1e5)
     ap.add_argument("-n", type=int, default=8, help="number of log-spaced shear rates (default 8)")
@@ -438,56 +487,60 @@ def parse(argv=None):
                     help="extra -var for every run (repeatable), e.g. --var t_run=20e-6")
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
     ap.add_argument("--np", type=int, default=1, help="MPI ranks per run (default 1)")
-    ap.add_argument("--mpirun", default="mpirun --allow-run-as-root --oversubscribe")
+    ap.add_argument("--mpirun", help="MPI launcher (default: mpirun --oversubscribe, with "
+                                     "--allow-run-as-root as root)")
     ap.add_argument("--report", type=float, default=30.0, help="progress report every s")
     ap.add_argument("--slurm", metavar="FILE", help="write a Slurm job-array script, do not run")
     ap.add_argument("--slurm-time", default="24:00:00")
     ap.add_argument("--slurm-mpirun", default="srun")
     ap.add_argument("--collect", action="store_true", help="only rebuild OUT/sweep.csv")
     ap.add_argument("--list", action="store_true", help="print the planned runs and exit")
-    args = ap.parse_args(argv)
-    args.fields = [f for f in args.fields.split(",") if f]
-    args.vars = {}
-    for kv in args.var:
+    a = ap.parse_args(argv)
+    variables = {}
+    for kv in a.var:
         if "=" not in kv:
             ap.error(f"--var expects NAME=VALUE, got {kv!r}")
         k, v = kv.split("=", 1)
-        if k in ("V", "field", "mrdir"):
-            ap.error(f"--var {k} is set by the sweep itself")
-        args.vars[k] = v
-    if args.jobs < 1 or args.np < 1:
-        ap.error("--jobs and --np must be >= 1")
-    args.binary = resolve_binary(args.binary)
-    return args
+        variables[k] = v
+    try:
+        plan = SweepPlan(out=a.out, V=a.V, gdot=a.gdot, gdot_min=a.gdot_min,
+                         gdot_max=a.gdot_max, n=a.n, vars=variables,
+                         fields=[f for f in a.fields.split(",") if f], deck=a.deck,
+                         binary=a.binary, jobs=a.jobs, np=a.np, report=a.report,
+                         mpirun=shlex.split(a.mpirun) if a.mpirun else None)
+    except ValueError as e:
+        ap.error(str(e))
+    return plan, a
 
 
 def main(argv=None):
-    args = parse(argv)
-    out = Path(args.out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    runs = plan_runs(args)
-    names = [r["run"] for r in runs]
-    if len(set(names)) != len(names):
-        print("sweep: ERROR: two runs share a name (repeated V?)", file=sys.stderr)
+    plan, a = parse(argv)
+    try:
+        names = _check_runs(plan)
+    except ValueError as e:
+        print(f"sweep: ERROR: {e}", file=sys.stderr)
         return 2
-    (out / "sweep.json").write_text(json.dumps(
+    plan.out.mkdir(parents=True, exist_ok=True)
+    (plan.out / "sweep.json").write_text(json.dumps(
         dict(argv=sys.argv[1:] if argv is None else list(argv), runs=names), indent=1) + "\n")
-    if args.list:
+    runs = plan.runs()
+    if a.list:
         for r in runs:
-            print(r["run"], " ".join(command(args, r)))
+            print(r["run"], " ".join(command(plan, r)))
         return 0
-    if args.slurm:
-        write_slurm(args, out, runs, args.slurm)
-        write_csv(out, runs)
+    if a.slurm:
+        write_slurm(plan, runs, a.slurm, a.slurm_time, a.slurm_mpirun)
+        write_csv(plan.out, runs)
         return 0
-    if args.collect:
-        print(f"sweep: wrote {write_csv(out, runs)}")
+    if a.collect:
+        print(f"sweep: wrote {write_csv(plan.out, runs)}")
         return 0
-    if not Path(args.binary).exists():
-        print(f"sweep: ERROR: binary {args.binary} not found (set MR_LIGGGHTS or --binary)",
-              file=sys.stderr)
+    try:
+        runner.find_binary(plan.binary)
+    except runner.BinaryNotFound as e:
+        print(f"sweep: ERROR: {e}", file=sys.stderr)
         return 2
-    return run_local(args, out, runs)
+    return run_sweep(plan)
 
 
 if __name__ == "__main__":

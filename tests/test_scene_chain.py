@@ -8,9 +8,14 @@ import numpy as np
 from mrharness import ROOT, read_dump
 
 sys.path.insert(0, str(ROOT / "examples"))
-sys.path.insert(0, str(ROOT / "input_decks"))
 import scenes  # noqa: E402
-import sweep  # noqa: E402
+
+from mrpost import stats  # noqa: E402
+from mrpost.io import read_ave_time  # noqa: E402
+
+
+def read_table(path):
+    return read_ave_time(path).as_dict(short=False)
 
 RP, RW, LX = 2e-6, 2.5e-6, 125e-6
 
@@ -54,13 +59,13 @@ def test_chain_forms_and_spans_the_film(binary, tmp_path):
     P0 = frames[0][1]
     P0 = np.column_stack([P0["x"], P0["y"], P0["z"]])[frames[0][1]["type"] == 1]
     assert len(clusters(P0, touch)) == 10
-    tab = sweep.read_table(tmp_path / "chain.txt")
+    tab = read_table(tmp_path / "chain.txt")
     assert {"v_time", "v_tilt", "v_lat", "v_zspan", "v_Fx_up"} <= set(tab)
 
 
 def test_chain_under_shear_pulls_upper_wall(binary, tmp_path):
     scenes.run_scene("chain_shear", tmp_path)
-    tab = sweep.read_table(tmp_path / "chain.txt")
+    tab = read_table(tmp_path / "chain.txt")
     t = tab["v_time"]
     shear = t > 4e-6 + 1e-9
     assert shear.sum() >= 20 and (~shear).sum() >= 20
@@ -68,5 +73,9 @@ def test_chain_under_shear_pulls_upper_wall(binary, tmp_path):
     assert np.all(tab["v_gdot"][~shear] == 0)
     assert np.allclose(tab["v_gdot"][shear][1:], 0.122 / 40e-6, rtol=1e-9)
     fx = tab["v_Fx_up"][shear]
-    mean, err, nb = sweep.block_average(fx, max_blocks=5)
-    assert mean > 3 * err > 0, (mean, err)
+    # each fifth of the shear phase pulls the upper wall along +x (the force is correlated
+    # over many samples: a block-average error bar of the whole phase is a weaker test)
+    fifths = fx[:len(fx) // 5 * 5].reshape(5, -1).mean(axis=1)
+    assert np.all(fifths > 0), fifths
+    s = stats.steady_state(fx, transient=0)
+    assert s.mean > 0 and s.err > 0

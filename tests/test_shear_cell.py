@@ -18,6 +18,8 @@ sys.path.insert(0, str(ROOT / "examples"))
 import sweep  # noqa: E402
 import scenes  # noqa: E402
 
+from mrpost import stats  # noqa: E402
+
 DECK = (DECKS / "in.shear_cell").read_text()
 RP, RW = 2e-6, 2.5e-6
 VP = 4.0 / 3.0 * math.pi * RP ** 3
@@ -98,9 +100,9 @@ def test_agitated_rest_state_averages_to_zero(binary, tmp_path):
     assert np.abs(t["v_tau_up"]).max() > 0 and np.abs(t["v_tau_lo"]).max() > 0
     for col in ("v_tau_up", "v_tau_lo"):
         x = t[col]
-        mean, err, nb = sweep.block_average(x, max_blocks=10)
-        assert nb == 10 and err > 0
-        assert abs(mean) <= 3.0 * err, (col, mean, err)
+        s = stats.steady_state(x, transient=0)
+        assert s.n_blocks >= 8 and s.err > 0
+        assert abs(s.mean) <= 3.0 * s.err, (col, s.mean, s.err)
 
 
 def test_field_off_particles_follow_couette_and_never_load_walls(binary, tmp_path):
@@ -141,9 +143,9 @@ def test_field_on_stress_far_above_field_off(binary, tmp_path):
         res[name] = sweep.steady_stress(tmp_path / name / "stress.txt")
     on, off = res["suspension_on"], res["suspension_off"]
     carrier = 1e-3 * 0.02 / 20e-6
-    assert on["n_blocks"] >= 5
-    assert on["tau"] > 3 * on["tau_err"]
-    assert on["tau"] > 10 * (abs(off["tau"]) + 3 * off["tau_err"] + carrier)
+    assert on.n_blocks >= 5
+    assert on.mean > 3 * on.err
+    assert on.mean > 10 * (abs(off.mean) + 3 * off.err + carrier)
     # the lower wall carries the same stress within the errors (steady state)
-    lo = sweep.steady_stress(tmp_path / "suspension_on" / "stress.txt", "v_tau_lo")
-    assert abs(lo["tau"] - on["tau"]) < 4 * math.hypot(lo["tau_err"], on["tau_err"]) + 0.3 * on["tau"]
+    lo = sweep.steady_stress(tmp_path / "suspension_on" / "stress.txt", "tau_lo")
+    assert abs(lo.mean - on.mean) < 4 * math.hypot(lo.err, on.err) + 0.3 * on.mean

@@ -1,8 +1,11 @@
 """input_decks/sweep.py: steady-state detection, resume after a kill, Slurm script."""
+import argparse
 import csv
 import json
 import re
 import os
+import shutil
+import struct
 import signal
 import subprocess
 import sys
@@ -11,13 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
+import pytest
+
 from mrharness import BINARY, ROOT
 
 DECKS = ROOT / "input_decks"
 sys.path.insert(0, str(DECKS))
 import sweep  # noqa: E402
 
-PY = "/usr/bin/python3"
+PY = sys.executable
 TINY = ["--var=Lx=25e-6", "--var=Ly=10e-6", "--var=Lz=20e-6", "--var=phi=0.1",
         "--var=nout=200"]
 
@@ -27,19 +32,30 @@ def read_csv(p):
         return list(csv.DictReader(f))
 
 
-def test_mser_and_blocks_on_synthetic_series():
+def test_csv_row_is_mrposts_estimate(tmp_path):
+    """The sweep's CSV row is mrpost.stats.steady_state of the run's table, classified by
+    mrpost.contract (one estimator, one status vocabulary)."""
+    from mrpost import contract, stats
     rng = np.random.default_rng(5)
-    n, tau, true = 400, 40.0, 3.0
+    n = 400
     i = np.arange(n)
-    x = true + 50.0 * np.exp(-i / tau) + rng.normal(0, 1.0, n)
-    cut = sweep.mser_cut(x)
-    assert 2 * tau <= cut <= 8 * tau               # the transient (50 e^{-i/40}) is dropped
-    mean, err, nb = sweep.block_average(x[cut:])
-    assert nb == 10
-    assert abs(mean - true) < 4 * err
-    assert 0.5 / np.sqrt(n - cut) < err < 3.0 / np.sqrt(n - cut)   # sigma/sqrt(N), white noise
-    s = sweep.steady_stress({"v_tau_up": x, "v_time": i * 1e-7})
-    assert s["cut"] == cut and np.isclose(s["t_transient"], cut * 1e-7)
+    x = 3.0 + 50.0 * np.exp(-i / 40) + rng.normal(0, 1.0, n)
+    rdir = tmp_path / "on_V0.1"
+    rdir.mkdir()
+    rows = "\n".join(f"{500 * (k + 1)} {1e-7 * k:.6g} {v:.10g}" for k, v in enumerate(x))
+    (rdir / "stress.txt").write_text("# Time-averaged data for fix stress\n"
+                                     "# TimeStep v_time v_tau_up\n" + rows + "\n")
+    (rdir / "done").write_text("{}\n")
+    run = dict(run="on_V0.1", field="on", V=0.1, Lz=20e-6, gamma_dot=5e3)
+    row = sweep.csv_row(tmp_path, run)
+    ref = stats.steady_state(x, t=1e-7 * i)
+    assert float(row["tau"]) == pytest.approx(ref.mean, rel=1e-9)
+    assert float(row["tau_err"]) == pytest.approx(ref.err, rel=1e-3)
+    assert row["status"] == contract.status_of(ref) and list(row) == sweep.CSV_COLUMNS
+    (rdir / "stress.txt").write_text("# TimeStep v_time v_tau_up\n500 0 1\n1000 1e-7 2\n")
+    assert sweep.csv_row(tmp_path, run)["status"] == "short"
+    (rdir / "done").unlink()
+    assert sweep.csv_row(tmp_path, run)["status"] == "pending"
 
 
 def sweep_cmd(out, *extra):
@@ -73,7 +89,7 @@ def test_sweep_resumes_after_kill(binary, tmp_path):
     rows = read_csv(out / "sweep.csv")
     assert [row["run"] for row in rows] == [f"off_V{g * 20e-6:.6g}" for g in (1e3, 3e3, 1e4, 3e4)]
     assert len({row["run"] for row in rows}) == 4
-    assert all(row["status"] == "done" for row in rows), rows
+    assert all(row["status"] in ("done", "unconverged") for row in rows), rows
     assert list(rows[0]) == sweep.CSV_COLUMNS
     for name, mtime in first.items():                    # finished runs were not redone
         assert (out / name / "done").stat().st_mtime_ns == mtime
@@ -117,7 +133,7 @@ def test_slurm_script(binary, tmp_path):
     r = subprocess.run(sweep_cmd(out, "--collect", "--np", "2", "--var=t_run=2e-7"),
                        capture_output=True, text=True)
     rows = {row["run"]: row for row in read_csv(out / "sweep.csv")}
-    assert rows[run3.name]["status"] == "done" and len(rows) == 16
+    assert rows[run3.name]["status"] in ("done", "unconverged", "short") and len(rows) == 16
 
 
 def test_interrupted_sweep_continues_runs_from_checkpoints(binary, tmp_path):
@@ -138,34 +154,122 @@ def test_interrupted_sweep_continues_runs_from_checkpoints(binary, tmp_path):
     assert "interrupted" in first and not (rdir / "done").exists()
     r = subprocess.run(args, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
-    m = re.search(r"resume (\S+) from its checkpoint at step (\d+)", r.stdout)
+    m = re.search(r"resume (\S+) from its restart at step (\d+)", r.stdout)
     assert m and m.group(1) == rdir.name and int(m.group(2)) >= 20000, r.stdout
     t = sweep.read_table(rdir / "stress.txt")
     assert len(t["TimeStep"]) == 400 and np.all(np.diff(t["TimeStep"]) == 200)
-    assert read_csv(out / "sweep.csv")[0]["status"] == "done"
+    assert read_csv(out / "sweep.csv")[0]["status"] in ("done", "unconverged")
 
 
 def test_sweep_surfaces_the_time_step_error(binary, tmp_path):
-    """A run whose time step is above the Rayleigh time is stopped by the deck's
-    `check/timestep/gran ... error yes` at step 100; the sweep prints LIGGGHTS' ERROR,
-    the time-step fractions and the remedy, and keeps them in the run's `failed` marker."""
+    """A run whose time step is above the Rayleigh time is stopped by the deck's setup check
+    (before step 1); the sweep prints the ERROR, the time-step fraction and the remedy, and
+    keeps them in the run's `failed` marker."""
     out = tmp_path / "ts"
     r = subprocess.run(sweep_cmd(out, "--fields", "on", "--gdot", "1e4", "--var=dt=5e-9",
                                  "--var=t_run=2e-6", "--var=nout=50", "--jobs", "1"),
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     assert re.search(r"failed on_V\S+ in", r.stdout), r.stdout
-    assert re.search(r"ERROR: Fix check/timestep/gran \(id tsstop\): time-step is "
-                     r"2[0-9][0-9]\.\d+ % of rayleigh time", r.stdout), r.stdout
+    assert re.search(r"ERROR: -var dt 5e-9: time-step is 2[0-9][0-9]\.\d+ % of rayleigh time",
+                     r.stdout), r.stdout
     assert "cause: the time step is too large for the contacts: reduce -var dt" in r.stdout
     run = next(out.glob("on_V*"))
     marker = json.loads((run / "failed").read_text())
     assert marker["returncode"] != 0 and 200 < marker["rayleigh_pct"] < 300
     assert "reduce -var dt" in marker["hint"]
-    # stopped at the first check (step 100), long before the particles could leave the box
-    log = (run / "log.liggghts").read_text(errors="replace")   # LIGGGHTS may print junk after an ERROR
+    log = (run / "log.liggghts").read_text(errors="replace")   # junk may follow an ERROR
     assert "Lost atoms" not in log and "Atom types must start" not in log
     assert read_csv(out / "sweep.csv")[0]["status"] == "failed"
+
+
+def test_failed_run_names_its_cause(binary, tmp_path):
+    """The cause of a failure that LIGGGHTS itself does not print as an ERROR (here the
+    packing helper's, in stderr and the log, then MPI_ABORT) is shown (issue 11, item 8)."""
+    out = tmp_path / "phi"
+    r = subprocess.run(sweep_cmd(out, "--fields", "on", "--gdot", "1e4", "--var=phi=0.6",
+                                 "--var=t_run=2e-7"), capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "mrcell_pack.py: ERROR: --phi must be in [0, 0.5), got 0.6" in r.stdout, r.stdout
+    assert "no ERROR line" not in r.stdout
+    marker = json.loads((next(out.glob("on_V*")) / "failed").read_text())
+    assert "--phi must be" in marker["error"]
+
+
+def _wait(cond, timeout=120):
+    t0 = time.time()
+    while not cond() and time.time() - t0 < timeout:
+        time.sleep(0.05)
+    return cond()
+
+
+def test_progress_resume_step_and_full_table_without_checkpoints(binary, tmp_path):
+    """No periodic checkpoints (the default): the progress report reads the log (not 0 %),
+    the sweep stopped mid-window announces the step the deck really continues from (a table
+    row), and the resumed table has every row once (issue 11, items 2 and 9)."""
+    out = tmp_path / "sw"
+    # a fast wall (many neighbour-list builds): LIGGGHTS' SIGTERM restart then mostly falls
+    # inside a window; rows every 1000 steps (TINY's nout 200 overridden)
+    args = sweep_cmd(out, "--fields", "off", "--gdot", "1e5", "--var=t_run=16e-6",
+                     "--var=nout=1000", "--jobs", "1", "--report", "0.3")
+    rdir = out / f"off_V{1e5 * 20e-6:.6g}"
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert _wait(lambda: sweep.current_step(rdir) > 20000), "run did not get going"
+    p.send_signal(signal.SIGINT)
+    first = p.communicate(timeout=120)[0]
+    pct = [int(m) for m in re.findall(r"off_V\S+ (\d+)%", first)]
+    assert pct and max(pct) > 0, first
+    forced = [f.name for f in rdir.glob("restart_forced_liggghts_*.data")]
+    assert forced, os.listdir(rdir)
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    announced = int(re.search(r"resume \S+ from its restart at step (\d+)", r.stdout).group(1))
+    log = (rdir / "log.liggghts").read_text(errors="replace")
+    assert f"resumed from restart.{announced}:" in log
+    assert announced % 1000 == 0 and announced > 20000 - 1000
+    t = sweep.read_table(rdir / "stress.txt")
+    assert len(t["TimeStep"]) == 80 and np.all(np.diff(t["TimeStep"]) == 1000)
+
+
+def fake_restart(path, step):
+    """The header of a LIGGGHTS 3.8 binary restart (version, int sizes, units, step)."""
+    v, u = b"LIGGGHTS-PUBLIC 3.8.0\0", b"si\0"
+    path.write_bytes(struct.pack("<ii", 0, len(v)) + v + struct.pack("<iiiiii", 1, 4, 2, 4, 3, 8)
+                     + struct.pack("<ii", 4, len(u)) + u + struct.pack("<iq", 5, step)
+                     + b"rest of the file")
+
+
+def test_resume_step_is_the_one_the_deck_uses(tmp_path):
+    """The report of issue 11 (item 9): the SIGTERM restart at step 63543 is inside a
+    window; the deck continues from the window restart at 60000, and so does the message."""
+    fake_restart(tmp_path / "window_restart.a", 59000)
+    fake_restart(tmp_path / "window_restart.b", 60000)
+    (tmp_path / "restart_forced_liggghts_63543.data").write_bytes(b"x")
+    run = dict(params=dict(nout="1000"))
+    assert sweep.resume_step(tmp_path, run) == 60000
+    (tmp_path / "restart_forced_liggghts_64000.data").write_bytes(b"x")   # on a row
+    assert sweep.resume_step(tmp_path, run) == 64000
+
+
+def test_sigterm_to_a_run_is_not_success(binary, tmp_path):
+    """LIGGGHTS exits 0 after SIGTERM (from a scheduler, say): the sweep leaves that run to
+    resume (no `done`, status pending), and the next call completes it."""
+    out = tmp_path / "sw"
+    args = sweep_cmd(out, "--fields", "off", "--gdot", "1e3", "--var=t_run=16e-6",
+                     "--jobs", "1", "--report", "0.3")
+    rdir = out / f"off_V{1e3 * 20e-6:.6g}"
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert _wait(lambda: (rdir / "running.pid").exists() and sweep.current_step(rdir) > 10000)
+    os.kill(int((rdir / "running.pid").read_text()), signal.SIGTERM)
+    first = p.communicate(timeout=120)[0]
+    assert p.returncode == 0 and "before its end" in first, first
+    assert not (rdir / "done").exists() and not (rdir / "failed").exists()
+    assert read_csv(out / "sweep.csv")[0]["status"] == "pending"
+    r = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert "resume" in r.stdout and (rdir / "done").exists(), r.stdout
+    t = sweep.read_table(rdir / "stress.txt")
+    assert len(t["TimeStep"]) == 400 and np.all(np.diff(t["TimeStep"]) == 200)
 
 
 def test_diagnose_reads_warnings_without_error(tmp_path):
@@ -180,9 +284,30 @@ def test_diagnose_reads_warnings_without_error(tmp_path):
     assert "31 % of the Rayleigh time" in sweep.diagnosis_text(d)
 
 
-def test_relative_binary_is_made_absolute(tmp_path, monkeypatch):
-    """Each run starts in its own folder: a relative --binary must not break it."""
+def test_binary_path_made_absolute_and_bare_name_looked_up(tmp_path, monkeypatch):
+    """Each run starts in its own folder: a relative --binary must not break it; a bare name
+    is found on PATH (and one that is not there is refused with its name)."""
     monkeypatch.chdir(tmp_path)
-    a = sweep.parse(["--out", "s", "--binary", "build/liggghts-mr"])
-    assert a.binary == str(tmp_path / "build" / "liggghts-mr")
-    assert sweep.parse(["--out", "s", "--binary", "liggghts"]).binary == "liggghts"   # on PATH
+    plan, _ = sweep.parse(["--out", "s", "--binary", "build/liggghts-mr"])
+    assert plan.binary == str(tmp_path / "build" / "liggghts-mr")
+    assert sweep.parse(["--out", "s", "--binary", "sh"])[0].binary == shutil.which("sh")
+    r = subprocess.run([PY, str(DECKS / "sweep.py"), "--out", "s", "--binary", "nosuch-lmp",
+                        "--V", "0.1", "--fields", "off"], capture_output=True, text=True)
+    assert r.returncode == 2 and "'nosuch-lmp' not found on PATH" in r.stderr
+
+
+def test_studies_call_the_sweep_as_a_library(tmp_path, monkeypatch):
+    """The studies build a typed SweepPlan and call run_sweep (no sweep.py subprocess, no
+    --var strings)."""
+    import study_cases
+    seen = []
+    monkeypatch.setattr(sweep, "run_sweeps", lambda plans, jobs=1, streams=None:
+                        seen.extend(plans) or [0] * len(plans))
+    a = argparse.Namespace(V="0.488", t_run="1e-6", dt="2e-10", var=["every=5"], jobs=2,
+                           binary=None)
+    study_cases.run_all(tmp_path, {"loc": ["mode=local"]}, [1, 2], a)
+    assert [p.out.name for p in seen] == ["loc_s1", "loc_s2"]
+    assert all(isinstance(p, sweep.SweepPlan) and p.V == [0.488] and p.fields == ["on"]
+               for p in seen)
+    assert seen[1].vars["seed"] == "2" and seen[1].vars["every"] == "5"
+    assert seen[1].vars["mode"] == "local"
