@@ -4,6 +4,8 @@ import re
 
 from mrharness import ROOT, run_lmp
 
+from mrpost import runner
+
 
 def test_two_particles_rest_at_the_hertz_overlap(tmp_path):
     run = run_lmp((ROOT / "examples" / "in.two_particles").read_text(), tmp_path)
@@ -18,3 +20,16 @@ def test_two_particles_rest_at_the_hertz_overlap(tmp_path):
     assert abs(-gap - d) < 2e-3 * d, (gap, d)
     th = run.thermo()
     assert th["Atoms"][-1] == 2 and th["KinEng"][-1] < 1e-30
+
+
+def test_two_particles_leaves_only_the_log(binary, tmp_path):
+    """The README runs the example from the repository root: it must leave nothing there
+    but log.liggghts (ignored by git); the dump only on request (issue 11, item 11)."""
+    deck = ROOT / "examples" / "in.two_particles"
+    for folder, extra, expected in ((tmp_path / "a", {}, {"log.liggghts"}),
+                                    (tmp_path / "b", {"dump": "yes"},
+                                     {"log.liggghts", "dump.two_particles"})):
+        cmd = runner.liggghts_command(binary, deck, extra)
+        r = runner.run(cmd, folder, timeout=300)
+        assert r.returncode == 0, r.output[-2000:]
+        assert {p.name for p in folder.iterdir()} == expected

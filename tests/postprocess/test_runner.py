@@ -76,7 +76,8 @@ def test_error_lines_skip_echoed_input():
     # stderr first; a crash without an ERROR line is still named
     assert runner.first_error("", "ERROR: in log") == "ERROR: in log"
     assert runner.first_error("ERROR: in stderr", "ERROR: in log") == "ERROR: in stderr"
-    crash = "[host:1] *** An error occurred in MPI_Init\nPrimary job terminated: MPI_ABORT was invoked"
+    crash = ("[host:1] *** An error occurred in MPI_Init\n"
+             "Primary job terminated: MPI_ABORT was invoked")
     assert "MPI_ABORT" in runner.first_error(crash, "")
     assert runner.first_error("", "") == ""
 
