@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Error against speed for the accuracy knobs of liggghts-mr (issue 5).
 
-    MR_LIGGGHTS=/path/to/liggghts-mr /usr/bin/python3 benchmarks/error_vs_speed.py \
+    MR_LIGGGHTS=/path/to/liggghts-mr .venv/bin/python benchmarks/error_vs_speed.py \
         [--workdir /tmp/mr-bench-error] [--png doc/benchmarks_pareto.png] [--json out.json]
 
 Knobs and metrics (force level, on fixed configurations; cheap):
@@ -28,8 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import mrbench as mb  # noqa: E402
+import mrbench as mb
 
 MU0_4PI = 1e-7
 R = mb.RP
@@ -89,9 +88,9 @@ def cutoff_study(wd, pair_steps=100, reps=2):
         Bz_mean = np.mean(B[mr, 2]) / MU0_4PI / (4 * math.pi)      # mean dipolar H_z, A/m
         best = None
         for _ in range(reps):
-            wall, out, log = mb.run(mb.LIGGGHTS, mb.liggghts_deck(
-                "../data.sus", pair_steps, magnetism="external", gran=False, integrate=False,
-                cutoff=cf), wd / f"cut{cf:g}")
+            wall, out, log = mb.run(mb.LIGGGHTS, mb.frozen_deck(
+                "../data.sus", pair_steps, magnetism="external", gran=False, cutoff=cf),
+                wd / f"cut{cf:g}")
             t = mb.parse_log(log)["Pair"] / pair_steps
             best = t if best is None else min(best, t)
         rows.append(dict(knob="cutoff", value=f"{cf:g} R", err_force=eF, err_field=eB,

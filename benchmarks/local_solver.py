@@ -1,8 +1,9 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Sweeps per step of fix mr/magnetize mode local, Jacobi against Anderson, on the 28 %
-suspension of benchmarks/mrbench.py (sweep counts do not depend on the machine's load).
+suspension of benchmarks/mrbench.py, run by the project's deck in.shear_cell (sweep counts
+do not depend on the machine's load).
 
-    MR_LIGGGHTS=build/liggghts-mr /usr/bin/python3 benchmarks/local_solver.py [--steps 20]
+    MR_LIGGGHTS=build/liggghts-mr .venv/bin/python benchmarks/local_solver.py [--steps 20]
 
 Prints, per case, the sweeps (f_mag[1]) and the residual (f_mag[2]) every 5 steps and the
 loop time."""
@@ -11,14 +12,13 @@ import re
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import mrbench as mb  # noqa: E402
+import mrbench as mb
 
-CASES = [
-    "model linear 5 solver jacobi max_iter 300 tolerance 1e-10",
-    "model linear 5 solver anderson max_iter 300 tolerance 1e-10",
-    "solver jacobi max_iter 200",
-    "solver anderson max_iter 200",
+CASES = [   # in.shear_cell -var settings of the local solve
+    dict(model="linear 5", solver="jacobi", max_iter=300, tolerance=1e-10),
+    dict(model="linear 5", solver="anderson", max_iter=300, tolerance=1e-10),
+    dict(solver="jacobi", max_iter=200),
+    dict(solver="anderson", max_iter=200),
 ]
 
 
@@ -29,16 +29,14 @@ def main():
     a = ap.parse_args()
     wd = Path(a.workdir)
     wd.mkdir(parents=True, exist_ok=True)
-    pos, rad, typ = mb.make_config(seed=1)
-    mb.write_liggghts_data(wd / "data.sus", pos, rad, typ)
-    for k, extra in enumerate(CASES):
-        deck = mb.liggghts_deck("../data.sus", a.steps, magnetism="local", mag_extra=extra,
-                                thermo=5, extra="thermo_style custom step f_mag[1] f_mag[2] f_mag[6]")
-        deck = deck.replace("thermo_style custom step atoms ke v_tau_up cpu\n", "")
-        wall, out, log = mb.run(mb.LIGGGHTS, deck, wd / f"case{k}")
+    thermo = wd / "thermo.in"
+    thermo.write_text("thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\n")
+    for k, case in enumerate(CASES):
+        v = mb.shear_cell(a.steps, magnetism="local", nthermo=5, extra=thermo, **case)
+        wall, out, log = mb.run(mb.LIGGGHTS, mb.DECK, wd / f"case{k}", variables=v)
         rows = re.findall(r"^\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s*$", out, re.M)
-        loop = re.search(r"Loop time of (\S+)", out)
-        print(f"{extra}: loop {loop.group(1) if loop else '?'} s")
+        label = " ".join(f"{key} {val}" for key, val in case.items())
+        print(f"{label}: loop {mb.parse_log(log)['loop']:.3f} s")
         for step, sweeps, res, bad in rows:
             print(f"   step {step:>4}: sweeps {float(sweeps):5.0f}  residual {float(res):.3g}")
 

@@ -1,10 +1,10 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Force-level error of fix mr/magnetize `mode local` against its tolerance, and of `mode
 external` against a converged local solve (issue 5), on the fixed 28 % suspension of
 benchmarks/mrbench.py with `demag sphere` (where the local solve converges; without
 demagnetization it does not on this configuration, see doc/fix_mr_magnetize.md).
 
-    MR_LIGGGHTS=build/liggghts-mr /usr/bin/python3 benchmarks/local_tolerance.py
+    MR_LIGGGHTS=build/liggghts-mr .venv/bin/python benchmarks/local_tolerance.py
 
 Metric: RMS over the MR particles of |F - F_ref| / RMS |F_ref|, F the magnetic force
 (pair_style mr/dipole alone, positions frozen, run 0), F_ref = mode local, Anderson,
@@ -14,21 +14,18 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import mrbench as mb  # noqa: E402
+import mrbench as mb
 
-sys.path.insert(0, str(mb.ROOT / "postprocess"))
-from mrpost.io import read_dump  # noqa: E402
+from mrpost.io import read_dump
 
 DUMP = ("dump d all custom 1 dump.f id type fx fy fz\n"
         'dump_modify d sort id format "%d %d %.17g %.17g %.17g"')
 
 
 def forces(wd, magnetism, extra):
-    deck = mb.liggghts_deck("../data.sus", 0, magnetism=magnetism, gran=False, integrate=False,
-                            demag="sphere", mag_extra=extra, dump=DUMP,
-                            extra="thermo_style custom step f_mag[1] f_mag[2]")
-    deck = deck.replace("thermo_style custom step atoms ke v_tau_up cpu\n", "")
+    deck = mb.frozen_deck("../data.sus", 0, magnetism=magnetism, gran=False, demag="sphere",
+                          mag_extra=extra, dump=DUMP,
+                          extra="thermo_style custom step f_mag[1] f_mag[2]")
     wall, out, log = mb.run(mb.LIGGGHTS, deck, wd)
     fr = read_dump(wd / "dump.f")[-1]
     sel = fr["type"] == 1

@@ -7,37 +7,57 @@
   and as a LAMMPS data file (atom_style hybrid sphere dipole:
   `id type x y z diameter density q mux muy muz`);
 - `count_pairs`: pairs inside the mr/dipole cutoff, counted in numpy;
-- `liggghts_deck`: the fixed-length shear-cell input used by the benchmarks;
-- `run` / `parse_log`: run a binary and read LIGGGHTS' (or LAMMPS') timing split.
+- `shear_cell`: the -var settings that make the project's deck input_decks/in.shear_cell
+  (the one shear cell) a fixed-length benchmark run of this suspension;
+- `frozen_deck`: the same configuration from a data file with the positions frozen (no
+  integrator, no walls moving, no drag): pair-only timing and force snapshots;
+- `run` / `parse_log`: run a binary (mrpost.runner) and read LIGGGHTS' (or LAMMPS') timing
+  split (mrpost.runner.loop_timings).
 
 Geometry (SI, metres). x and y periodic (y periodic is the better-posed option
 of MODEL.md section 1; it saves the two flat y walls). z: two walls of spheres,
 R_w = 2.5 um on a 25 x 5 square lattice of spacing 2 R_w, centres on z = 0
 (type 2, slides along +x) and z = Lz (type 3, fixed). MR particles type 1,
 R = 2 um, density 7500, centres in [R_w + R + gap, Lz - R_w - R - gap].
-Stdlib + numpy only.
+Python: the project's venv (.venv/bin/python, which has mrpost).
 """
+import importlib.util
 import math
 import os
-import re
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "input_decks"))
-import mrcell_pack  # noqa: E402  (the decks' packing generator)
-from sweep import resolve_binary  # noqa: E402
+from mrpost import runner
 
 ROOT = Path(__file__).resolve().parent.parent
+DECKS = ROOT / "input_decks"
+DECK = DECKS / "in.shear_cell"
 
 
-# a relative path (MR_LIGGGHTS=build/liggghts-mr) must survive the runs' own cwd
-LIGGGHTS = resolve_binary(os.environ.get("MR_LIGGGHTS", str(ROOT / "build" / "liggghts-mr")))
-LAMMPS = resolve_binary(os.environ.get("MR_LAMMPS", "lmp"))
-MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
+def deck_module(*names):
+    """The modules of input_decks/ named (in dependency order, e.g. "sweep", "study_cases"
+    after "mrtable"), loaded from that folder by path and registered under their names, so
+    they import each other as when run from there; the last one is returned."""
+    mod = None
+    for name in names:
+        if name in sys.modules:
+            mod = sys.modules[name]
+            continue
+        spec = importlib.util.spec_from_file_location(name, DECKS / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return mod
+
+
+mrcell_pack = deck_module("mrcell_pack")
+
+# a relative path (MR_LIGGGHTS=build/liggghts-mr) must survive the runs' own cwd; a bare
+# name is looked up on PATH
+LIGGGHTS = runner.default_binary()
+LAMMPS = runner.resolve_binary(os.environ.get("MR_LAMMPS", "lmp"))
 
 MU0 = 4e-7 * math.pi
 RP, RW, RHO = 2e-6, 2.5e-6, 7500.0
@@ -130,60 +150,68 @@ def count_pairs(pos, rad, typ, cutoff_factor=6.0, skin=0.0, **kw):
 
 
 # ------------------------------------------------------------------ decks
-def liggghts_deck(data, nsteps, dt=2e-10, magnetism="external", cutoff=6.0, V=0.488,
-                  H=H_PAPER, eta=1e-3, skin=1e-6, torque="yes", tolerance=1e-6, Efac=1.0,
-                  model="three_domain", demag="none", magwalls=True, thermo=None,
-                  extra="", Lz=LZ, Lx=LX, Ly=LY, dump=None, integrate=True, gran=True,
-                  mag_extra="", pair_extra=""):
-    """Shear cell on a data file. magnetism: none | external | local.
-    Efac scales Young's modulus (softened contacts). integrate=False keeps
-    every atom in place (pair-only timing)."""
-    E = 200e9 * Efac
-    zl, zh = box_z(Lz)
+def shear_cell(nsteps, dt=2e-10, magnetism="external", cutoff=6.0, V=0.488, seed=1,
+               every=1, halo="auto", solver="jacobi", tolerance=1e-6, max_iter=50,
+               model="three_domain", demag="none", nthermo=None, extra=None, **deck_vars):
+    """The -var settings of input_decks/in.shear_cell for a fixed-length run of nsteps on
+    the configuration of make_config (the deck builds it with the same generator and seed:
+    28 %, 125 x 25 x 69.6 um, y periodic, magnetic walls).  magnetism: none (field off, no
+    dipole pair) | external | local.  One table row and one thermo line at the end unless
+    nthermo is given; extra: a file of commands the deck includes before `run`."""
+    v = dict(V=f"{V!r}", field="off" if magnetism == "none" else "on",
+             mode="external" if magnetism == "none" else magnetism, ybound="periodic",
+             phi="0.28", seed=seed, dt=f"{dt!r}", t_run=f"{nsteps * dt!r}", nout=nsteps,
+             nthermo=nthermo or nsteps, cutoff=f"{cutoff:g}", every=every, halo=halo,
+             solver=solver, tolerance=f"{tolerance:g}", max_iter=max_iter, model=model,
+             demag=demag, mrdir=DECKS, python=sys.executable)
+    if extra:
+        v["extra"] = extra
+    v.update(deck_vars)
+    return v
+
+
+def frozen_deck(data, nsteps, magnetism="external", cutoff=6.0, H=H_PAPER, skin=1e-6,
+                torque="yes", tolerance=1e-6, model="three_domain", demag="none",
+                magwalls=True, thermo=None, extra="", dump=None, gran=True, mag_extra="",
+                pair_extra=""):
+    """The configuration of a data file with the positions frozen (no integrator, no drag,
+    no moving wall): every step is one evaluation of the pair styles (and of the moments).
+    magnetism: none | external | local; gran=False: mr/dipole alone."""
     mag = magnetism != "none"
     magtypes = "1 2 3" if magwalls else "1"
-    L = [f"# liggghts-mr benchmark deck (benchmarks/mrbench.py): magnetism {magnetism}",
+    L = [f"# liggghts-mr benchmark, frozen positions (benchmarks/mrbench.py): {magnetism}",
          "atom_style granular", "atom_modify map array", "boundary p p f", "newton off",
          "communicate single vel yes", "units si", "hard_particles yes",
          f"read_data {data}",
          f"neighbor {skin:.17g} bin",
          "neigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3 "
          "exclude type 2 3",
-         f"fix m1 all property/global youngsModulus peratomtype {E:g} {E:g} {E:g}",
+         "fix m1 all property/global youngsModulus peratomtype 200e9 200e9 200e9",
          "fix m2 all property/global poissonsRatio peratomtype 0.29 0.29 0.29",
-         "fix m3 all property/global coefficientRestitution peratomtypepair 3 " + " ".join(["0.8"] * 9),
-         "fix m4 all property/global coefficientFriction peratomtypepair 3 " + " ".join(["0.03"] * 9),
-         "group mr type 1", "group lower type 2", "group upper type 3",
+         "fix m3 all property/global coefficientRestitution peratomtypepair 3 "
+         + " ".join(["0.8"] * 9),
+         "fix m4 all property/global coefficientFriction peratomtypepair 3 "
+         + " ".join(["0.03"] * 9),
          f"group magnetic type {magtypes}"]
     if mag and gran:
         L += [f"pair_style hybrid/overlay gran model hertz tangential history mr/dipole "
               f"cutoff_factor {cutoff:g} torque {torque} {pair_extra}",
               "pair_coeff * * gran", "pair_coeff * * mr/dipole"]
     elif mag:
-        L += [f"pair_style mr/dipole cutoff_factor {cutoff:g} torque {torque}", "pair_coeff * *"]
+        L += [f"pair_style mr/dipole cutoff_factor {cutoff:g} torque {torque} {pair_extra}",
+              "pair_coeff * *"]
     else:
         L += ["pair_style gran model hertz tangential history", "pair_coeff * *"]
-    L.append(f"timestep {dt:.17g}")
-    if integrate:
-        L += [f"velocity lower set {V:.17g} 0 0 units box",
-              f"fix slide lower move linear {V:.17g} 0 0",
-              "fix integ mr nve/sphere"]
+    L.append("timestep 2e-10")
     if mag:
         L.append(f"fix mag magnetic mr/magnetize field 0 0 {H:.17g} model {model} "
                  f"mode {magnetism} demag {demag} tolerance {tolerance:g} {mag_extra}")
-    if integrate:
-        L += ["variable zlo equal xcm(lower,z)", "variable zhi equal xcm(upper,z)",
-              "variable vlo equal vcm(lower,x)", "variable vhi equal vcm(upper,x)",
-              f"fix drag mr mr/faxen viscosity {eta:g} couette zlo v_zlo zhi v_zhi "
-              "vlo v_vlo 0 0 vhi v_vhi 0 0"]
-    L += ["compute fup upper reduce sum fx fz",
-          f"variable tau_up equal c_fup[1]/({Lx:.17g}*{Ly:.17g})"]
     L.append(extra)
     if dump:
         L.append(dump)
-    L += ["thermo_style custom step atoms ke v_tau_up cpu",
-          "thermo_modify norm no lost error",
-          f"thermo {thermo or nsteps}",
+    if "thermo_style" not in extra:
+        L.append("thermo_style custom step atoms ke cpu")
+    L += ["thermo_modify norm no lost error", f"thermo {thermo or max(nsteps, 1)}",
           f"run {nsteps}"]
     return "\n".join(L) + "\n"
 
@@ -210,72 +238,25 @@ run {nsteps}
 
 
 # ------------------------------------------------------------------ running
-def run(cmd_binary, script, workdir, np_=1, timeout=3600, log="log.txt"):
-    """Write in.bench, run it, return (wall seconds, output text, log text)."""
+def run(cmd_binary, script, workdir, np_=1, timeout=3600, log="log.txt", variables=None):
+    """Run `script` in workdir: a deck path (with its -var `variables`, e.g. from
+    shear_cell) or the text of an input (written to in.bench).  Returns (wall seconds,
+    output text, log text); RuntimeError naming the first ERROR line when it fails."""
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "in.bench").write_text(script)
-    cmd = [cmd_binary, "-in", "in.bench", "-log", log]
-    if np_ > 1:
-        cmd = MPIRUN + ["-np", str(np_)] + cmd
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout)
-    wall = time.perf_counter() - t0
-    out = p.stdout + p.stderr
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed in {workdir}:\n{out[-3000:]}")
-    logtext = (workdir / log).read_text() if (workdir / log).exists() else out
-    return wall, out, logtext
+    if isinstance(script, Path):
+        deck = script
+    else:
+        deck = "in.bench"
+        (workdir / deck).write_text(script)
+    cmd = runner.liggghts_command(cmd_binary, deck, variables, np_=np_, log=log)
+    r = runner.run(cmd, workdir, timeout=timeout, log=log)
+    if r.returncode != 0 or r.timed_out:
+        raise RuntimeError(f"{' '.join(map(str, cmd))} failed in {workdir}: {r.error()}\n"
+                           f"{r.output[-3000:]}")
+    logtext = r.log_text() or r.output
+    return r.wall_s, r.output, logtext
 
 
-_SPLIT = re.compile(r"^(Pair|Neigh|Comm|Outpt|Output|Modify|Other|Bond|Kspace)\s*\|?\s*"
-                    r"(?:time \(%\) =\s*)?([0-9.eE+-]+)", re.M)
-
-
-def parse_log(text):
-    """Loop time, steps, atoms and the cost split of the last run in a
-    LIGGGHTS 3.8 or LAMMPS log. Returns a dict (seconds)."""
-    res = {}
-    m = list(re.finditer(r"Loop time of ([0-9.eE+-]+) on (\d+) procs? for (\d+) steps with "
-                         r"(\d+) atoms", text))
-    if not m:
-        raise ValueError("no 'Loop time' line in log")
-    last = m[-1]
-    res["loop"] = float(last.group(1))
-    res["procs"] = int(last.group(2))
-    res["steps"] = int(last.group(3))
-    res["atoms"] = int(last.group(4))
-    tail = text[last.end():]
-    for name, val in _SPLIT.findall(tail):
-        key = "Outpt" if name == "Output" else name
-        if key not in res:
-            res[key] = float(val)
-    mm = re.search(r"Neighs:\s+([0-9.eE+-]+) ave", tail)
-    if mm:
-        res["neighs"] = float(mm.group(1))
-    mm = re.search(r"Total # of neighbors = ([0-9.eE+-]+)", tail)
-    if mm:
-        res["total_neighbors"] = float(mm.group(1))
-    mm = re.search(r"Neighbor list builds = (\d+)", tail)
-    if mm:
-        res["builds"] = int(mm.group(1))
-    return res
-
-
-def thermo_last(text, column):
-    """Last value of a thermo column in a log."""
-    lines = text.splitlines()
-    val = None
-    for k, line in enumerate(lines):
-        if line.split()[:1] == ["Step"]:
-            names = line.split()
-            ic = names.index(column)
-            for row in lines[k + 1:]:
-                parts = row.split()
-                if len(parts) != len(names):
-                    break
-                try:
-                    val = float(parts[ic])
-                except ValueError:
-                    break
-    return val
+parse_log = runner.loop_timings
+thermo_last = runner.thermo_last

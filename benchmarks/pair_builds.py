@@ -1,7 +1,7 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """The mr/dipole pair time of several liggghts-mr builds, side by side in one run.
 
-    /usr/bin/python3 benchmarks/pair_builds.py NAME=BINARY [NAME=BINARY ...]
+    .venv/bin/python benchmarks/pair_builds.py NAME=BINARY [NAME=BINARY ...]
         [--steps 1000] [--reps 5] [--cutoff 6] [--workdir /tmp/mr-bench-builds]
 
 The case is run_speed.py's "mr/dipole alone, frozen positions" (the 28 % suspension of
@@ -14,8 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import mrbench as mb  # noqa: E402
+import mrbench as mb
 
 
 def main():
@@ -40,8 +39,8 @@ def main():
     pos, rad, typ = mb.make_config(seed=a.seed)
     mb.write_liggghts_data(wd / "data.sus", pos, rad, typ)
     npairs = mb.count_pairs(pos, rad, typ, a.cutoff)
-    deck = mb.liggghts_deck("../data.sus", a.steps, magnetism="external", gran=False,
-                            integrate=False, cutoff=a.cutoff)
+    deck = mb.frozen_deck("../data.sus", a.steps, magnetism="external", gran=False,
+                          cutoff=a.cutoff)
     best = {}
     for _ in range(a.reps):
         for name, binary in builds:

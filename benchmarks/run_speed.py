@@ -1,12 +1,13 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Speed benchmark of liggghts-mr on the paper's 28 % suspension (one command).
 
-    MR_LIGGGHTS=/path/to/liggghts-mr /usr/bin/python3 benchmarks/run_speed.py [--steps 1000]
+    MR_LIGGGHTS=/path/to/liggghts-mr .venv/bin/python benchmarks/run_speed.py [--steps 1000]
         [--pair-steps 300] [--reps 3] [--workdir /tmp/mr-bench-speed] [--json out.json]
 
 What it runs (all on one seeded configuration, benchmarks/mrbench.py):
-  - the shear cell, fixed length (--steps, dt 2e-10 s, V = 0.488 m/s, water), for
-    magnetism none / external / local, each on 1 and 2 MPI ranks;
+  - the shear cell, fixed length: the project's deck input_decks/in.shear_cell (y periodic,
+    --steps, dt 2e-10 s, V = 0.488 m/s, water; mrbench.shear_cell), for magnetism none
+    (field off) / external / local, each on 1 and 2 MPI ranks;
   - pair only, positions frozen (no integrator): pair_style mr/dipole alone, and
     LAMMPS' lj/cut/dipole/cut with epsilon 0 (Debian package lammps, binary
     `lmp`, or $MR_LAMMPS) on the same positions and the same cutoffs.
@@ -27,8 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import mrbench as mb  # noqa: E402
+import mrbench as mb
 
 DT = 2e-10
 
@@ -89,21 +89,19 @@ def main():
         for magn in ("none", "external", "local"):
             n = a.local_steps if magn == "local" else a.steps
             cases.append((f"{magn} np{np_}", "lig",
-                          mb.liggghts_deck("../data.sus", n, dt=DT, magnetism=magn,
-                                           cutoff=a.cutoff), np_, n))
+                          mb.shear_cell(n, dt=DT, magnetism=magn, cutoff=a.cutoff,
+                                        seed=a.seed), np_, n))
         for k in every:
             cases.append((f"external every{k} np{np_}", "lig",
-                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
-                                           cutoff=a.cutoff, pair_extra=f"every {k}"),
-                          np_, a.steps))
+                          mb.shear_cell(a.steps, dt=DT, cutoff=a.cutoff, seed=a.seed,
+                                        every=k), np_, a.steps))
         for k in ghost_every:
             cases.append((f"external every{k} halo no np{np_}", "lig",
-                          mb.liggghts_deck("../data.sus", a.steps, dt=DT, magnetism="external",
-                                           cutoff=a.cutoff, pair_extra=f"every {k} halo no"),
-                          np_, a.steps))
+                          mb.shear_cell(a.steps, dt=DT, cutoff=a.cutoff, seed=a.seed,
+                                        every=k, halo="no"), np_, a.steps))
     cases.append(("mr/dipole alone np1", "lig",
-                  mb.liggghts_deck("../data.sus", a.pair_steps, magnetism="external", gran=False,
-                                   integrate=False, cutoff=a.cutoff), 1, a.pair_steps))
+                  mb.frozen_deck("../data.sus", a.pair_steps, magnetism="external", gran=False,
+                                 cutoff=a.cutoff), 1, a.pair_steps))
     if not a.no_lammps:
         rc = a.cutoff * mb.RP * 1e6
         rcw = 0.5 * a.cutoff * (mb.RP + mb.RW) * 1e6
@@ -115,7 +113,10 @@ def main():
         for name, kind, script, np_, steps in cases:
             binary = mb.LIGGGHTS if kind == "lig" else mb.LAMMPS
             d = wd / name.replace(" ", "_").replace("/", "-")
-            wall, out, log = mb.run(binary, script, d, np_=np_)
+            if isinstance(script, dict):     # the shear-cell deck with these -var settings
+                wall, out, log = mb.run(binary, mb.DECK, d, np_=np_, variables=script)
+            else:
+                wall, out, log = mb.run(binary, script, d, np_=np_)
             r = mb.parse_log(log)
             r["wall"] = wall
             if kind == "lig" and "atoms" in r:

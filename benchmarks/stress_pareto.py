@@ -1,9 +1,9 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Error of the steady wall stress against speed-up, from study folders of
 input_decks/study_cases.py (or study_cutoff.py): one point per case, paired by seed
 against the study's reference case.
 
-    /usr/bin/python3 benchmarks/stress_pareto.py /tmp/cut/st:c16:cutoff /tmp/loc/st:loc6:local \\
+    .venv/bin/python benchmarks/stress_pareto.py /tmp/cut/st:c16:cutoff /tmp/loc/st:loc6:local \\
         --out doc/benchmarks_stress_pareto.png
 
 Each argument is DIR:REF[:LABEL] (REF = the reference case's name). Printed per case: the paired
@@ -16,9 +16,10 @@ import re
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "input_decks"))
-from study_cases import folder_result, paired  # noqa: E402
+import mrbench
+
+study_cases = mrbench.deck_module("mrtable", "sweep", "study_cases")
+folder_result, paired = study_cases.folder_result, study_cases.paired
 
 
 def study_points(d, ref, skip=()):
