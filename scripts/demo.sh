@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-exec /usr/bin/python3 examples/demo.py "$@"
+exec .venv/bin/python examples/demo.py "$@"
