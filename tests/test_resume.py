@@ -33,6 +33,21 @@ def run(folder, **kw):
     return p.stdout
 
 
+def stop_when_written(folder, name, opts, delay=0.0):
+    """Start the deck in folder and SIGTERM it `delay` s after it wrote the file `name`;
+    LIGGGHTS then writes its restart and exits 0 (output in out1.txt)."""
+    folder.mkdir()
+    p = subprocess.Popen(cmd(**opts), cwd=folder, stdout=open(folder / "out1.txt", "w"),
+                         stderr=subprocess.STDOUT)
+    t0 = time.time()
+    while not (folder / name).exists() and p.poll() is None and time.time() - t0 < 120:
+        time.sleep(0.01)
+    time.sleep(delay)
+    assert p.poll() is None, "run ended before it could be stopped"
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 0
+
+
 def table(folder):
     t = read_ave_time(folder / "stress.txt")
     return t.data
@@ -46,15 +61,7 @@ def test_sigterm_stop_outputs_readable_and_resume_completes_table(tmp_path):
     assert a[-1, 0] == 50000 and np.all(np.diff(a[:, 0]) == 500)
 
     cut = tmp_path / "cut"
-    cut.mkdir()
-    p = subprocess.Popen(cmd(**opts), cwd=cut, stdout=open(cut / "out1.txt", "w"),
-                         stderr=subprocess.STDOUT)
-    t0 = time.time()
-    while not (cut / "restart.20000").exists() and p.poll() is None and time.time() - t0 < 120:
-        time.sleep(0.02)
-    assert p.poll() is None, "run ended before it could be stopped"
-    p.send_signal(signal.SIGTERM)
-    assert p.wait(timeout=60) == 0
+    stop_when_written(cut, "restart.20000", opts)
     out1 = (cut / "out1.txt").read_text(errors="replace")
     assert "SIGINT/SIGTERM caught" in out1
     assert any(f.startswith("restart_forced_liggghts_") for f in os.listdir(cut))
@@ -125,16 +132,7 @@ def test_sigterm_mid_window_without_checkpoints_keeps_every_row(tmp_path):
     a = table(ref)
     assert len(a) == 100 and a[-1, 0] == 50000
     cut = tmp_path / "cut"
-    cut.mkdir()
-    p = subprocess.Popen(cmd(**opts), cwd=cut, stdout=open(cut / "out1.txt", "w"),
-                         stderr=subprocess.STDOUT)
-    t0 = time.time()
-    while not (cut / "window_restart.b").exists() and p.poll() is None and time.time() - t0 < 120:
-        time.sleep(0.01)
-    time.sleep(0.137)                          # somewhere inside a window
-    assert p.poll() is None, "run ended before it could be stopped"
-    p.send_signal(signal.SIGTERM)
-    assert p.wait(timeout=60) == 0
+    stop_when_written(cut, "window_restart.b", opts, delay=0.137)   # somewhere in a window
     forced = [int(f.split("_")[-1].split(".")[0]) for f in os.listdir(cut)
               if f.startswith("restart_forced_liggghts_")]
     assert forced and not any(f.startswith("restart.") for f in os.listdir(cut))
