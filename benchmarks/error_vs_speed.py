@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import mrbench as mb
+from mrpost import runner
 
 MU0_4PI = 1e-7
 R = mb.RP
@@ -147,20 +148,9 @@ thermo 1
 run {n}
 """
     wall, out, log = mb.run(mb.LIGGGHTS, s, wd / f"coll{tag}")
-    rows = []
-    lines = log.splitlines()
-    for k, line in enumerate(lines):
-        if line.split()[:1] == ["Step"]:
-            for row in lines[k + 1:]:
-                p = row.split()
-                if len(p) != 5:
-                    break
-                try:
-                    rows.append([float(v) for v in p])
-                except ValueError:
-                    break
-    a = np.array(rows)
-    return dict(sep=a[-1, 2], vrel=a[-1, 3], ovmax=a[:, 4].max(), t=a[-1, 0] * dt)
+    th = runner.thermo_blocks(log)[-1]
+    return dict(sep=th["sep"][-1], vrel=th["vrel"][-1], ovmax=th["ov"].max(),
+                t=th["Step"][-1] * dt)
 
 
 def dt_study(wd):

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Study: the steady wall stress of named model variants of the shear cell, paired by
 packing seed, against a reference variant.
 

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Study: error of the steady wall stress against the dipole cutoff
 (`pair_style mr/dipole cutoff_factor c`) at the paper's settings: 28 %, V = 0.488 m/s
 (7011 1/s), field on, in.shear_cell defaults otherwise, magnetic forces every k steps

@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """Study: error of the steady wall stress against `pair_style mr/dipole ... every k`
 (the magnetic forces reused for k steps) at the paper's settings: 28 %, V = 0.488 m/s
 (7000 1/s), field on, dt 2e-10 s, t_run 50 us, in.shear_cell defaults otherwise.
