@@ -370,15 +370,32 @@ def dump_timesteps(path) -> List[int]:
 VTK_EXTENSIONS = (".vtk", ".vtp", ".vtu", ".vtm")
 
 
+def _step_of_name(path) -> int:
+    digits = re.findall(r"\d+", os.path.basename(os.fspath(path)))
+    return int(digits[-1]) if digits else -1
+
+
 def iter_frames(paths, box=None, boundary=None, **kw) -> Iterator[Frame]:
-    """Frames of one or more files: text dumps streamed (``kw`` as :func:`iter_dump`), VTK
-    files one frame each (:func:`mrpost.vtkdump.read_vtk` with ``box``/``boundary``; the
-    bounding-box files LIGGGHTS writes beside them are skipped)."""
+    """Frames of one or more files: text dumps streamed (``kw`` as :func:`iter_dump`, the
+    frame selection applying within each file), VTK files one frame each
+    (:func:`mrpost.vtkdump.read_vtk` with ``box``/``boundary``; the bounding-box files
+    LIGGGHTS writes beside them are skipped). When every file is a VTK frame they are taken
+    in timestep order (the number in the name: a shell glob sorts ``mr_10000`` before
+    ``mr_2000``) and ``start``/``stop``/``every`` select among them."""
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
-    for p in paths:
-        ext = os.path.splitext(os.fspath(p))[1].lower()
-        if ext in VTK_EXTENSIONS:
+    paths = list(paths)
+    is_vtk = [os.path.splitext(os.fspath(p))[1].lower() in VTK_EXTENSIONS for p in paths]
+    if paths and all(is_vtk):
+        from .vtkdump import is_box_file, read_vtk
+
+        frames = sorted((p for p in paths if not is_box_file(p)), key=_step_of_name)
+        start, every = kw.get("start", 0), kw.get("every", 1)
+        for p in frames[start : kw.get("stop")][::every]:
+            yield read_vtk(p, box=box, boundary=boundary)
+        return
+    for p, vtk_file in zip(paths, is_vtk):
+        if vtk_file:
             from .vtkdump import is_box_file, read_vtk
 
             if not is_box_file(p):

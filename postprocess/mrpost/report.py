@@ -28,6 +28,7 @@ from .chains import analyse_frame, chain_time_series
 from .constants import ETA_WATER, M_SAT
 from .rheology import collect_points, flow_curve, point_from_run_folder
 from .stats import steady_state
+from .vtkdump import is_box_file
 
 DUMP_PATTERNS = (
     "*.dump",
@@ -88,7 +89,7 @@ def find_dumps(folder, patterns: Sequence[str] = DUMP_PATTERNS) -> List[str]:
     out = []
     for p in patterns:
         out.extend(glob.glob(os.path.join(folder, p)))
-    return sorted(set(f for f in out if os.path.isfile(f)))
+    return sorted(set(f for f in out if os.path.isfile(f) and not is_box_file(f)))
 
 
 def run_section(

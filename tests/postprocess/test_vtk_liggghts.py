@@ -103,7 +103,11 @@ def test_cli_chains_vtk_equals_text(run_dir, capsys, monkeypatch):
     files = sorted(str(p) for p in Path("vtk").glob("*.vtk"))
     assert any(mio.is_box_file(f) for f in files)
     assert cli.main(["-q", "chains", *files]) == 0
-    assert len(capsys.readouterr().out.strip().splitlines()) == 1 + 11  # header + 11 frames
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1 + 11  # header + 11 frames, in timestep order (not the glob's)
+    assert [int(ln.split()[0]) for ln in lines[1:]] == list(range(0, STEP + 1, 1000))
+    assert cli.main(["-q", "chains", *files, "--start", "10"]) == 0
+    assert capsys.readouterr().out == out_vtk
 
 
 def test_vtk_without_box_or_boundary_is_refused(run_dir, tmp_path):
@@ -122,3 +126,20 @@ def test_vtk_without_box_or_boundary_is_refused(run_dir, tmp_path):
         mio.read_vtk(lone / src.name, boundary="p q f")
     fr2 = mio.read_vtk(run_dir / "vtk" / src.name, boundary="p p p")  # given beats the log
     assert fr2.periodic == (True, True, True)
+
+
+def test_snapshot_of_vtk_draws_moments_or_says_why(run_dir):
+    """The snapshot figure draws the VTK frame's moments; a frame without moment columns is
+    drawn with a warning instead of silently without arrows."""
+    from mrpost import figures as F
+
+    vf = mio.read_vtk(run_dir / "vtk" / f"mr_{STEP}.vtk")
+    fig = F.plot_snapshot(vf)
+    assert any(type(c).__name__ == "Quiver" for c in fig.axes[0].get_children())
+    bare = vf.select(np.ones(vf.natoms, bool))
+    for c in ("f_mag[1]", "f_mag[2]", "f_mag[3]"):
+        del bare.data[c]
+        bare.columns.remove(c)
+    with pytest.warns(UserWarning, match="without moment arrows"):
+        fig = F.plot_snapshot(bare)
+    assert not any(type(c).__name__ == "Quiver" for c in fig.axes[0].get_children())
