@@ -13,7 +13,7 @@ chains     clusters of touching particles, size distribution, tilt, gap spanning
 figures    matplotlib figures (PNG and SVG)
 report     self-contained HTML report
 runner     the LIGGGHTS/mpirun command line, running in a folder, log parsing
-cli        the ``mrpost`` command
+cli        the ``mrpost`` command (its options: cli_options)
 """
 
 __version__ = "0.1.0"

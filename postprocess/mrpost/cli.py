@@ -6,7 +6,6 @@ Run ``mrpost SUBCOMMAND --help`` for the options.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -16,9 +15,8 @@ from typing import List, Optional
 
 import numpy as np
 
-from . import __version__
 from . import io as _io
-from .constants import ETA_WATER, M_SAT, TYPE_PARTICLE, TYPE_WALL_LOWER, TYPE_WALL_UPPER
+from .cli_options import build_parser
 
 
 def _err(msg):
@@ -39,199 +37,12 @@ def _dump_json(obj):
     print(json.dumps(obj, indent=1, default=_jsonable))
 
 
-def _add_physics(p):
-    p.add_argument(
-        "--eta-f",
-        type=float,
-        default=ETA_WATER,
-        help="carrier viscosity, Pa s (default %(default)g, water)",
-    )
-    p.add_argument(
-        "--M",
-        type=float,
-        default=M_SAT,
-        help="particle magnetization for the Mason number, A/m (default M_sat = %(default)g; "
-        "the paper's field gives 0.998 M_sat)",
-    )
-    p.add_argument(
-        "--mu-r", type=float, default=1.0, help="relative permeability of the carrier (default 1)"
-    )
-    p.add_argument(
-        "--carrier",
-        action="store_true",
-        help="add the carrier stress eta_f*gamma_dot to every tau before fitting",
-    )
-
-
-def _add_stress_cols(p):
-    p.add_argument(
-        "--column",
-        default="tau_up",
-        help="stress column of the ave/time table (prefix v_ optional; default tau_up)",
-    )
-    p.add_argument(
-        "--time-column", default="time", help="time column (default time; falls back to TimeStep)"
-    )
-
-
-def _add_vtk_opts(p):
-    p.add_argument(
-        "--box",
-        type=float,
-        nargs=6,
-        metavar=("XLO", "XHI", "YLO", "YHI", "ZLO", "ZHI"),
-        default=None,
-        help="VTK input: box bounds (m) when the boundingBox file is missing",
-    )
-    p.add_argument(
-        "--boundary",
-        default=None,
-        help="VTK input: boundary flags, e.g. 'p f f' (default: the run's log.liggghts)",
-    )
-
-
 def _vtk_kw(a) -> dict:
     box = getattr(a, "box", None)
     return dict(
         box=np.reshape(box, (3, 2)) if box is not None else None,
         boundary=getattr(a, "boundary", None),
     )
-
-
-def _add_chain_opts(p):
-    p.add_argument(
-        "--tol",
-        type=float,
-        default=0.05,
-        help="contact tolerance: |r_ij| <= (R_i+R_j)(1+tol) (default 0.05)",
-    )
-    p.add_argument(
-        "--types",
-        type=int,
-        nargs="+",
-        default=[TYPE_PARTICLE],
-        help="MR particle atom types (default 1)",
-    )
-    p.add_argument(
-        "--lower-type", type=int, default=TYPE_WALL_LOWER, help="lower wall atom type (default 2)"
-    )
-    p.add_argument(
-        "--upper-type", type=int, default=TYPE_WALL_UPPER, help="upper wall atom type (default 3)"
-    )
-    p.add_argument(
-        "--z-lo",
-        type=float,
-        default=None,
-        help="lower wall plane z (m) when the dump has no wall spheres (default: box z lo)",
-    )
-    p.add_argument(
-        "--z-hi",
-        type=float,
-        default=None,
-        help="upper wall plane z (m) when the dump has no wall spheres (default: box z hi)",
-    )
-    p.add_argument("--start", type=int, default=0, help="first frame index")
-    p.add_argument("--stop", type=int, default=None, help="stop before this frame index")
-    p.add_argument("--every", type=int, default=1, help="use every n-th frame")
-    _add_vtk_opts(p)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
-        prog="mrpost", description="Post-processing of LIGGGHTS DEM simulations of MR fluids."
-    )
-    ap.add_argument("--version", action="version", version=f"mrpost {__version__}")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress messages")
-    sub = ap.add_subparsers(dest="cmd", metavar="COMMAND")
-
-    p = sub.add_parser(
-        "info", help="frames, columns and box of a dump; columns of an ave/time table"
-    )
-    p.add_argument("files", nargs="+")
-    _add_vtk_opts(p)
-
-    p = sub.add_parser(
-        "stress", help="stress time series -> steady value with error bar (MSER-5 + blocking)"
-    )
-    p.add_argument("table", help="fix ave/time file (e.g. stress.txt) or a run folder")
-    _add_stress_cols(p)
-    p.add_argument("--batch", type=int, default=5, help="MSER batch size (default 5: MSER-5)")
-    p.add_argument(
-        "--transient", type=int, default=None, help="drop this many samples instead of MSER"
-    )
-    p.add_argument(
-        "--min-blocks", type=int, default=8, help="fewest blocks used in blocking (default 8)"
-    )
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--plot", metavar="BASE", help="write BASE.png/BASE.svg (stress vs time)")
-
-    p = sub.add_parser(
-        "flowcurve", help="sweep CSV or run folders -> Bingham fits, off-state viscosity, Ma, tau*"
-    )
-    p.add_argument("sources", nargs="+", help="sweep CSV files, run folders or folders of runs")
-    _add_stress_cols(p)
-    _add_physics(p)
-    p.add_argument(
-        "--scale-errors", action="store_true", help="scale the fit covariance by chi2/dof"
-    )
-    p.add_argument("--json", action="store_true", help="print the analysis as JSON")
-    p.add_argument("--csv", metavar="FILE", help="write the steady points as a sweep CSV")
-    p.add_argument("--plot", metavar="DIR", help="write flowcurve and mason figures to DIR")
-
-    p = sub.add_parser("chains", help="dump -> cluster/chain statistics per frame")
-    p.add_argument("dumps", nargs="+", help="dump custom text files (streamed) or custom/vtk files")
-    _add_chain_opts(p)
-    p.add_argument("--csv", metavar="FILE", help="write per-frame statistics to FILE")
-    p.add_argument("--json", action="store_true", help="print per-frame statistics as JSON")
-    p.add_argument(
-        "--plot", metavar="BASE", help="write BASE.png/BASE.svg (chain statistics vs time)"
-    )
-
-    p = sub.add_parser("figures", help="figures (PNG and SVG)")
-    p.add_argument(
-        "kind",
-        choices=["stress", "flowcurve", "mason", "snapshot", "chains", "all"],
-        help="stress: table; flowcurve/mason: sweep sources; snapshot/chains: dump; "
-        "all: a run or sweep folder",
-    )
-    p.add_argument("inputs", nargs="+")
-    p.add_argument("-o", "--outdir", default="figures", help="output folder (default ./figures)")
-    p.add_argument("--formats", default="png,svg", help="comma list of formats (default png,svg)")
-    p.add_argument(
-        "--frame", type=int, default=-1, help="snapshot: frame index (default -1, the last)"
-    )
-    p.add_argument(
-        "--y-slab",
-        type=float,
-        default=None,
-        help="snapshot: only particles with |y-y_mid| <= slab/2 (m)",
-    )
-    p.add_argument(
-        "--moment-fix",
-        default=None,
-        help="snapshot: fix ID of the moment columns (default: mag or first f_ID[1..3])",
-    )
-    _add_stress_cols(p)
-    _add_physics(p)
-    _add_chain_opts(p)
-
-    p = sub.add_parser("report", help="self-contained HTML report of a run or sweep folder")
-    p.add_argument(
-        "root",
-        help="run folder (params.json + stress.txt) or sweep folder (CSV and/or run folders)",
-    )
-    p.add_argument("-o", "--output", default=None, help="HTML file (default ROOT/report.html)")
-    _add_stress_cols(p)
-    _add_physics(p)
-    p.add_argument("--tol", type=float, default=0.05, help="contact tolerance for chains")
-    p.add_argument("--no-dumps", action="store_true", help="skip particle dumps")
-    p.add_argument(
-        "--max-frames", type=int, default=40, help="frames per dump used for chain statistics"
-    )
-    return ap
-
-
-# ------------------------------------------------------------------------------------------
 
 
 def _stress_table(path):
@@ -387,8 +198,14 @@ def _chain_rows(a, files, progress):
 
 def _chain_kw(a) -> dict:
     """The chain-analysis options of the command line (:func:`mrpost.chains.analyse_frame`)."""
-    return dict(tol=a.tol, particle_types=a.types, lower_type=a.lower_type,
-                upper_type=a.upper_type, z_lo=a.z_lo, z_hi=a.z_hi)
+    return dict(
+        tol=a.tol,
+        particle_types=a.types,
+        lower_type=a.lower_type,
+        upper_type=a.upper_type,
+        z_lo=a.z_lo,
+        z_hi=a.z_hi,
+    )
 
 
 def cmd_chains(a, progress):

@@ -21,7 +21,6 @@ from dataclasses import dataclass, asdict
 from typing import List, Optional, Sequence, Union
 
 import numpy as np
-from scipy.optimize import curve_fit
 from scipy import stats as _sst
 
 from .constants import MU0, M_SAT, ETA_WATER
@@ -187,7 +186,9 @@ class NewtonFit:
 
 
 def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> NewtonFit:
-    """Weighted fit of tau = eta * gamma_dot (through the origin): the off-state viscosity."""
+    """Weighted fit of tau = eta * gamma_dot (through the origin): the off-state viscosity.
+    Errors as in :func:`bingham_fit` (from the error bars, or from the residuals when there
+    are none or ``absolute_sigma`` is false)."""
     g = np.asarray(gamma_dot, float)
     t = np.asarray(tau, float)
     ok = np.isfinite(g) & np.isfinite(t)
@@ -199,17 +200,13 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
         eta = t[0] / g[0]
         err = (sigma[0] / g[0]) if sigma is not None else float("nan")
         return NewtonFit(float(eta), float(err), 0.0, 0, 1)
-    popt, cov = curve_fit(
-        lambda x, k: k * x,
-        g,
-        t,
-        p0=[t.mean() / g.mean() if g.mean() else 0.0],
-        sigma=sigma,
-        absolute_sigma=sigma is not None and absolute_sigma,
-    )
-    r = t - popt[0] * g
-    chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r**2))
-    return NewtonFit(float(popt[0]), float(np.sqrt(cov[0, 0])), chi2, len(g) - 1, len(g))
+    # closed form, as bingham_fit: eta = sum(w g t) / sum(w g^2), var = 1 / sum(w g^2)
+    w = 1.0 / sigma**2 if sigma is not None else np.ones_like(g)
+    sgg = float(np.sum(w * g * g))
+    eta = float(np.sum(w * g * t)) / sgg
+    chi2 = float(np.sum(w * (t - eta * g) ** 2))
+    var = 1.0 / sgg if sigma is not None and absolute_sigma else chi2 / (len(g) - 1) / sgg
+    return NewtonFit(eta, math.sqrt(var), chi2, len(g) - 1, len(g))
 
 
 # ------------------------------------------------------------------------------------------
@@ -371,18 +368,12 @@ class FlowCurve:
         def pl(ps):
             return [{k: v for k, v in asdict(p).items() if k != "params"} for p in ps]
 
-        return {
-            "eta_f": self.eta_f,
-            "M": self.M,
-            "mu_r": self.mu_r,
-            "fit_on": self.fit_on.to_dict() if self.fit_on else None,
-            "fit_off": self.fit_off.to_dict() if self.fit_off else None,
-            "newton_off": self.newton_off.to_dict() if self.newton_off else None,
-            "on": pl(self.on),
-            "off": pl(self.off),
-            "pairs": self.pairs,
-            "skipped": [p.run for p in self.skipped],
-        }
+        def fd(f):
+            return f.to_dict() if f else None
+
+        return dict(eta_f=self.eta_f, M=self.M, mu_r=self.mu_r, fit_on=fd(self.fit_on),
+                    fit_off=fd(self.fit_off), newton_off=fd(self.newton_off), on=pl(self.on),
+                    off=pl(self.off), pairs=self.pairs, skipped=[p.run for p in self.skipped])
 
 
 def _arr(ps, name):
@@ -417,31 +408,17 @@ def flow_curve(
     def fit(ps):
         if len({p.gamma_dot for p in ps}) < 2:
             return None
-        return bingham_fit(
-            _arr(ps, "gamma_dot"),
-            _arr(ps, "tau"),
-            _arr(ps, "tau_err"),
-            absolute_sigma=absolute_sigma,
-        )
+        return bingham_fit(_arr(ps, "gamma_dot"), _arr(ps, "tau"), _arr(ps, "tau_err"),
+                           absolute_sigma=absolute_sigma)
 
     fit_on, fit_off = fit(on), fit(off)
-    newton = (
-        newtonian_fit(_arr(off, "gamma_dot"), _arr(off, "tau"), _arr(off, "tau_err"))
-        if off
-        else None
-    )
+    newton = (newtonian_fit(_arr(off, "gamma_dot"), _arr(off, "tau"), _arr(off, "tau_err"))
+              if off else None)
     pairs = []
     for p in on:
-        match = [
-            q
-            for q in off
-            if math.isclose(q.gamma_dot, p.gamma_dot, rel_tol=rtol)
-            and (
-                not np.isfinite(p.Lz)
-                or not np.isfinite(q.Lz)
-                or math.isclose(p.Lz, q.Lz, rel_tol=rtol)
-            )
-        ]
+        match = [q for q in off if math.isclose(q.gamma_dot, p.gamma_dot, rel_tol=rtol)
+                 and (not np.isfinite(p.Lz) or not np.isfinite(q.Lz)
+                      or math.isclose(p.Lz, q.Lz, rel_tol=rtol))]
         if not match:
             continue
         q = match[0]
@@ -451,18 +428,8 @@ def flow_curve(
                 f"tau_off <= 0 at gamma_dot={p.gamma_dot:g} (run {q.run}): tau* undefined; "
                 "consider --carrier to include the carrier stress"
             )
-        pairs.append(
-            {
-                "gamma_dot": p.gamma_dot,
-                "Ma": float(mason_number(p.gamma_dot, eta_f, M, mu_r)),
-                "tau_on": p.tau,
-                "tau_on_err": p.tau_err,
-                "tau_off": q.tau,
-                "tau_off_err": q.tau_err,
-                "tau_star": float(ts),
-                "tau_star_err": float(te),
-                "run_on": p.run,
-                "run_off": q.run,
-            }
-        )
+        ma = float(mason_number(p.gamma_dot, eta_f, M, mu_r))
+        pairs.append(dict(gamma_dot=p.gamma_dot, Ma=ma, tau_on=p.tau, tau_on_err=p.tau_err, tau_off=q.tau,
+                          tau_off_err=q.tau_err, tau_star=float(ts), tau_star_err=float(te),
+                          run_on=p.run, run_off=q.run))
     return FlowCurve(on, off, fit_on, fit_off, newton, eta_f, M, mu_r, pairs, skipped)

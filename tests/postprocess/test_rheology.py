@@ -143,3 +143,21 @@ def test_bingham_matches_independent_wls():
     np.testing.assert_allclose(big.cov, bingham_fit(g, t, s / 10, scale=True).cov, rtol=1e-12)
     with pytest.raises(ValueError, match="scale="):
         bingham_fit(g, t, s, scale="sometimes")
+
+
+def test_newtonian_matches_weighted_lstsq():
+    """tau = eta gamma_dot through 0 against numpy's lstsq on the weighted system; the error
+    from the error bars is 1/sqrt(sum g^2/s^2), without error bars from the residuals."""
+    rng = np.random.default_rng(8)
+    g = np.array([1e3, 3e3, 1e4, 3e4])
+    s = np.array([1.0, 2.0, 5.0, 12.0])
+    t = 0.004 * g + rng.normal(0, s)
+    fit = newtonian_fit(g, t, s)
+    (eta,), *_ = np.linalg.lstsq((g / s)[:, None], t / s, rcond=None)
+    assert fit.eta == pytest.approx(eta, rel=1e-12)
+    assert fit.eta_err == pytest.approx(1 / np.sqrt(np.sum((g / s) ** 2)), rel=1e-12)
+    assert fit.chi2 == pytest.approx(np.sum(((t - eta * g) / s) ** 2), rel=1e-10)
+    un = newtonian_fit(g, t)
+    (eta_u,), res, *_ = np.linalg.lstsq(g[:, None], t, rcond=None)
+    assert un.eta == pytest.approx(eta_u, rel=1e-12)
+    assert un.eta_err == pytest.approx(np.sqrt(res[0] / 3 / np.sum(g * g)), rel=1e-10)
