@@ -1,0 +1,36 @@
+/* liggghts-mr: the settings of pair mr/dipole (doc/pair_mr_dipole.md): parsed from
+   pair_style, saved in restart files by the pair only, and compared once with the
+   input that reads the restart back. */
+
+#ifndef MR_DIPOLE_SETTINGS_H
+#define MR_DIPOLE_SETTINGS_H
+
+#include <cstdio>
+
+namespace LAMMPS_NS { class LAMMPS; }
+
+namespace MR {
+
+struct DipoleSettings {
+  enum { HALO_AUTO, HALO_YES, HALO_NO };
+  double cutoff_factor;  // cutoff = cutoff_factor (R_i + R_j) / 2
+  bool torque;
+  int every;             // full evaluation every this many steps
+  int halo;              // HALO_*: the pair's own halo instead of LIGGGHTS' ghosts
+
+  DipoleSettings() : cutoff_factor(6.0), torque(true), every(1), halo(HALO_AUTO) {}
+  void parse(LAMMPS_NS::LAMMPS *lmp, const char *style, int narg, char **arg);
+  void write(FILE *fp) const;  // restart: cutoff_factor (double), torque every halo (int)
+  // Reads them on rank 0 and broadcasts; keeps a copy for compare_with_restart (the
+  // pair that reads a restart is replaced when the input gives pair_style again).
+  void read(LAMMPS_NS::LAMMPS *lmp, const char *style, FILE *fp);
+  // After a read: a warning naming both if this input's settings differ (once).
+  void compare_with_restart(LAMMPS_NS::LAMMPS *lmp, const char *style) const;
+  void describe(char *buf, int n) const;
+  // This run uses the own halo (keyword halo; errors where yes cannot work).
+  bool own_halo(LAMMPS_NS::LAMMPS *lmp, const char *style, bool local, bool triclinic) const;
+};
+
+}  // namespace MR
+
+#endif
