@@ -39,15 +39,19 @@ if(VTK_FOUND)
   message(STATUS "VTK ${VTK_VERSION} found")
 endif()
 
-# The physics kernels: no LIGGGHTS dependency.
-add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp)
+# The physics kernels: no LIGGGHTS dependency (the halo's all-gather uses MPI).
+add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp src_plugin/mr_local_field.cpp
+  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp)
 target_include_directories(mr_kernels PUBLIC src_plugin)
+target_link_libraries(mr_kernels PUBLIC MPI::MPI_CXX)
 set_target_properties(mr_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(liggghts-mr
   src_plugin/main.cpp
   src_plugin/mr_register.cpp
   src_plugin/mr_args.cpp
+  src_plugin/mr_links.cpp
+  src_plugin/mr_dipole_settings.cpp
   src_plugin/fix_mr_magnetize.cpp
   src_plugin/fix_mr_faxen.cpp
   src_plugin/pair_mr_dipole.cpp)
@@ -67,4 +71,7 @@ if(MR_BUILD_TESTS)
   target_link_libraries(mr_kernel_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   enable_testing()
   add_test(NAME mr_kernel_tests COMMAND mr_kernel_tests)
+  add_executable(mr_solver_tests tests/cpp/test_solvers.cpp tests/cpp/test_halo.cpp)
+  target_link_libraries(mr_solver_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
+  add_test(NAME mr_solver_tests COMMAND mr_solver_tests)
 endif()

@@ -92,6 +92,7 @@ int FixMRFaxen::setmask()
 
 void FixMRFaxen::init()
 {
+  MR::require_si_units(lmp, STYLE);
   if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
     MR_FAIL(lmp, "%s requires per-atom radius, rmass, omega and torque "
             "(atom_style sphere or granular)", STYLE);
@@ -110,25 +111,21 @@ void FixMRFaxen::init()
     Fix *f = modify->fix[ifix];
     if (f == this) { after = true; continue; }
     if (after && !explicit_ && (modify->fmask[ifix] & POST_FORCE) && comm->me == 0 &&
-        strncmp(f->style, "property/", 9) != 0) {
-      char msg[512];
-      snprintf(msg, sizeof(msg),
-               "%s %s is followed by post_force fix %s (%s): define mr/faxen after all fixes "
-               "that add forces, or its exponential scheme will not include their forces",
-               STYLE, id, f->id, f->style);
-      error->warning(FLERR, msg);
-    }
+        strncmp(f->style, "property/", 9) != 0)
+      MR_WARN(lmp, "%s %s is followed by post_force fix %s (%s): define mr/faxen after all "
+              "fixes that add forces, or its exponential scheme will not include their forces",
+              STYLE, id, f->id, f->style);
   }
 }
 
 void FixMRFaxen::flow(MR::CouetteFlow &c, double &eta)
 {
-  eta = eta_.value(lmp);
-  c.zlo = zlo_.value(lmp);
-  c.zhi = zhi_.value(lmp);
+  eta = eta_.finite_value(lmp, STYLE, "viscosity");
+  c.zlo = zlo_.finite_value(lmp, STYLE, "zlo");
+  c.zhi = zhi_.finite_value(lmp, STYLE, "zhi");
   for (int k = 0; k < 3; ++k) {
-    c.vlo[k] = vlo_[k].value(lmp);
-    c.vhi[k] = vhi_[k].value(lmp);
+    c.vlo[k] = vlo_[k].finite_value(lmp, STYLE, VLO[k]);
+    c.vhi[k] = vhi_[k].finite_value(lmp, STYLE, VHI[k]);
   }
   c.vort = vort_;
   // values may come from variables: say when
@@ -206,25 +203,17 @@ double FixMRFaxen::compute_vector(int n)
 
 void FixMRFaxen::write_restart(FILE *fp)
 {
-  double list[3] = {(double)RESTART_VERSION, vort_, explicit_ ? 1.0 : 0.0};
-  if (comm->me == 0) {
-    int size = 3 * sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 3, fp);
-  }
+  const double list[3] = {(double)RESTART_VERSION, vort_, explicit_ ? 1.0 : 0.0};
+  MR::write_restart_list(lmp, fp, list, 3);
 }
 
 void FixMRFaxen::restart(char *buf)
 {
   const double *list = (const double *)buf;
   if ((int)list[0] != RESTART_VERSION) return;
-  if ((list[1] != vort_ || (list[2] != 0.0) != explicit_) && comm->me == 0) {
-    char msg[512];
-    snprintf(msg, sizeof(msg),
-             "%s %s: the restart file was written with vorticity %s, scheme %s; this input sets "
-             "vorticity %s, scheme %s",
-             STYLE, id, list[1] == 1.0 ? "paper" : "half", list[2] != 0.0 ? "explicit" : "exponential",
-             vort_ == 1.0 ? "paper" : "half", explicit_ ? "explicit" : "exponential");
-    error->warning(FLERR, msg);
-  }
+  if ((list[1] != vort_ || (list[2] != 0.0) != explicit_) && comm->me == 0)
+    MR_WARN(lmp, "%s %s: the restart file was written with vorticity %s, scheme %s; this input "
+            "sets vorticity %s, scheme %s", STYLE, id, list[1] == 1.0 ? "paper" : "half",
+            list[2] != 0.0 ? "explicit" : "exponential", vort_ == 1.0 ? "paper" : "half",
+            explicit_ ? "explicit" : "exponential");
 }

@@ -1,6 +1,5 @@
 #include "fix_mr_magnetize.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -8,7 +7,6 @@
 #include "comm.h"
 #include "error.h"
 #include "fix_property_atom.h"
-#include "force.h"
 #include "modify.h"
 #include "neigh_list.h"
 #include "neigh_request.h"
@@ -16,6 +14,7 @@
 #include "update.h"
 
 #include "mr_dipole.h"
+#include "mr_local_field.h"
 #include "pair_mr_dipole.h"
 
 using namespace LAMMPS_NS;
@@ -26,15 +25,14 @@ const char *const FixMRMagnetize::MOMENT_PROPERTY = "mr_moment";
 namespace {
 const char *const STYLE = "Fix mr/magnetize";
 const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
-const int RESTART_VERSION = 1;
+const int RESTART_VERSION = 1;  // files of 8 values (with the pair settings) read alike
 }
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
-      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), depth_(5), every_(1),
-      have_moments_(false), moments_step_(-1), list_stale_(true), fix_moment_(0), list_(0),
-      pair_(0),
-      have_prev_(false), target_scale_(0.0), last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
+      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), solve_every_(1), have_moments_(false),
+      list_stale_(true), fix_moment_(0), list_(0), pair_(0), target_scale_(0.0),
+      last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 4 || strcmp(arg[3], "field") != 0)
     MR_FAIL(lmp, "%s: expected 'fix ID group mr/magnetize field Hx Hy Hz [keywords]', got '%s' "
@@ -94,13 +92,14 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
       else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'solver' (anderson, jacobi)", STYLE, m);
       iarg += 2;
     } else if (strcmp(kw, "history") == 0) {
-      depth_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
-      if (depth_ < 1 || depth_ > 50)
-        MR_FAIL(lmp, "%s: history must be in 1..50, got %d", STYLE, depth_);
+      const int depth = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (depth < 1 || depth > 50)
+        MR_FAIL(lmp, "%s: history must be in 1..50, got %d", STYLE, depth);
+      mixer_.set_depth(depth);
       iarg += 2;
-    } else if (strcmp(kw, "every") == 0) {
-      every_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
-      if (every_ < 1) MR_FAIL(lmp, "%s: every must be >= 1, got %d", STYLE, every_);
+    } else if (strcmp(kw, "solve_every") == 0 || strcmp(kw, "every") == 0) {  // every: old name
+      solve_every_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (solve_every_ < 1) MR_FAIL(lmp, "%s: %s must be >= 1, got %d", STYLE, kw, solve_every_);
       iarg += 2;
     } else if (strcmp(kw, "relax") == 0) {
       relax_ = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
@@ -120,8 +119,11 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
   size_peratom_cols = 3;
   peratom_freq = 1;
   restart_global = 1;
-  for (int k = 0; k < 3; ++k) H_[k] = Hlast_[k] = 0.0;
-  restart_pair_[0] = restart_pair_[1] = 0.0;
+  for (int k = 0; k < 3; ++k) st_.H[k] = st_.dir[k] = Hlast_[k] = 0.0;
+  st_.aligned = mode_ == MODE_EXTERNAL;
+  st_.local = mode_ == MODE_LOCAL;
+  st_.moments_step = -1;
+  st_.groupbit = groupbit;
 }
 
 FixMRMagnetize::~FixMRMagnetize() {}
@@ -146,6 +148,7 @@ void FixMRMagnetize::post_create()
 
 void FixMRMagnetize::init()
 {
+  MR::require_si_units(lmp, STYLE);
   if (!atom->radius_flag)
     MR_FAIL(lmp, "%s requires per-atom radius (atom_style sphere or granular)", STYLE);
   for (int k = 0; k < 3; ++k) Harg_[k].init(lmp, STYLE, FIELD[k]);
@@ -154,7 +157,7 @@ void FixMRMagnetize::init()
       modify->find_fix_property(MOMENT_PROPERTY, "property/atom", "vector", 3, 0, style));
   check_group_overlap();
 
-  pair_ = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
+  pair_ = MR::dipole_pair(lmp);
   if (mode_ == MODE_LOCAL) {
     if (!pair_)
       MR_FAIL(lmp, "%s: mode local needs pair_style mr/dipole (its cutoff bounds the local field)",
@@ -170,19 +173,6 @@ void FixMRMagnetize::init()
     neighbor->requests[irequest]->occasional = 1;
   }
   have_moments_ = false;
-
-  if (pair_ && restart_pair_[0] > 0.0 && comm->me == 0 &&
-      (restart_pair_[0] != pair_->cutoff_factor() ||
-       (restart_pair_[1] != 0.0) != pair_->torque_on())) {
-    char msg[512];
-    snprintf(msg, sizeof(msg),
-             "%s %s: the restart file was written with pair mr/dipole cutoff_factor %g torque %s; "
-             "this input sets cutoff_factor %g torque %s",
-             STYLE, id, restart_pair_[0], restart_pair_[1] != 0.0 ? "yes" : "no",
-             pair_->cutoff_factor(), pair_->torque_on() ? "yes" : "no");
-    error->warning(FLERR, msg);
-  }
-  restart_pair_[0] = 0.0;  // compared once, at the first run after read_restart
 }
 
 // LIGGGHTS' granular communication optimization (Comm::setup, Comm::decide in
@@ -194,7 +184,7 @@ void FixMRMagnetize::init()
 // With the pair's own halo (pair mr/dipole halo) contact-range ghosts suffice.
 double FixMRMagnetize::extend_cut_ghost()
 {
-  PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
+  PairMRDipole *pair = MR::dipole_pair(lmp);
   return (pair && !pair->own_halo()) ? 2.0 * pair->max_cutoff() : 0.0;
 }
 
@@ -202,10 +192,10 @@ void FixMRMagnetize::check_group_overlap()
 {
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  for (int ifix = 0; ifix < modify->nfix; ++ifix) {
-    Fix *other = modify->fix[ifix];
+  const std::vector<FixMRMagnetize *> fixes = MR::magnetize_fixes(lmp);
+  for (size_t k = 0; k < fixes.size(); ++k) {
+    const FixMRMagnetize *other = fixes[k];
     if (other == this) break;  // each pair is checked once, by the later fix
-    if (strcmp(other->style, "mr/magnetize") != 0) continue;
     int mine = 0, all = 0;
     for (int i = 0; i < nlocal; ++i)
       if ((mask[i] & groupbit) && (mask[i] & other->groupbit)) ++mine;
@@ -236,7 +226,7 @@ void FixMRMagnetize::pre_force(int)
 
 void FixMRMagnetize::evaluate_field()
 {
-  for (int k = 0; k < 3; ++k) H_[k] = Harg_[k].value(lmp);
+  for (int k = 0; k < 3; ++k) st_.H[k] = Harg_[k].finite_value(lmp, STYLE, FIELD[k]);
 }
 
 void FixMRMagnetize::update_moments(bool force)
@@ -245,15 +235,15 @@ void FixMRMagnetize::update_moments(bool force)
   array_atom = fix_moment_->array_atom;
 
   if (mode_ == MODE_LOCAL) {
-    // `every k`: solved on multiples of k, at the start of each run and when the
+    // `solve_every k`: solved on multiples of k, at the start of each run and when the
     // field changes; in between the moments are held (ghosts refreshed after a
     // reneighboring, whose new indices the local list then also needs)
-    const bool field_changed = H_[0] != Hlast_[0] || H_[1] != Hlast_[1] ||
-                               H_[2] != Hlast_[2];
-    if (force || every_ == 1 || !have_moments_ || field_changed ||
-        update->ntimestep % every_ == 0) {
+    const double *H = st_.H;
+    const bool field_changed = H[0] != Hlast_[0] || H[1] != Hlast_[1] || H[2] != Hlast_[2];
+    if (force || solve_every_ == 1 || !have_moments_ || field_changed ||
+        update->ntimestep % solve_every_ == 0) {
       solve_local();
-      for (int k = 0; k < 3; ++k) Hlast_[k] = H_[k];
+      for (int k = 0; k < 3; ++k) Hlast_[k] = H[k];
     } else {
       if (neighbor->ago == 0) {
         fix_moment_->do_forward_comm();
@@ -270,8 +260,8 @@ void FixMRMagnetize::update_moments(bool force)
   bool radii_vary = false;
   for (int ifix = 0; ifix < modify->nfix; ++ifix)
     if (modify->fix[ifix]->rad_mass_vary_flag) radii_vary = true;
-  const bool same_field = have_moments_ && H_[0] == Hlast_[0] && H_[1] == Hlast_[1] &&
-                          H_[2] == Hlast_[2];
+  const bool same_field = have_moments_ && st_.H[0] == Hlast_[0] && st_.H[1] == Hlast_[1] &&
+                          st_.H[2] == Hlast_[2];
   if (!force && same_field && neighbor->ago != 0 && !radii_vary) return;
 
   set_external_moments();
@@ -280,13 +270,15 @@ void FixMRMagnetize::update_moments(bool force)
   last_residual_ = 0.0;
 }
 
+// The moments along the applied field; its direction is normalized here only and
+// published (st_.dir) for the pair's aligned kernel.
 void FixMRMagnetize::set_external_moments()
 {
-  const double Hmag = std::sqrt(MR::dot3(H_, H_));
+  const double *H = st_.H;
+  const double Hmag = std::sqrt(MR::dot3(H, H));
   const double M = MR::magnetization(curve_, Hmag, demag_);
-  double dir[3] = {0.0, 0.0, 0.0};
-  if (Hmag > 0.0)
-    for (int k = 0; k < 3; ++k) dir[k] = H_[k] / Hmag;
+  double *dir = st_.dir;
+  for (int k = 0; k < 3; ++k) dir[k] = Hmag > 0.0 ? H[k] / Hmag : 0.0;
 
   double **mom = fix_moment_->array_atom;
   const double *radius = atom->radius;
@@ -298,101 +290,38 @@ void FixMRMagnetize::set_external_moments()
     const double m = M * MR::FOUR_THIRDS_PI * r * r * r;
     for (int k = 0; k < 3; ++k) mom[i][k] = m * dir[k];
   }
-  for (int k = 0; k < 3; ++k) Hlast_[k] = H_[k];
+  for (int k = 0; k < 3; ++k) Hlast_[k] = H[k];
   have_moments_ = true;
-  moments_step_ = update->ntimestep;
+  st_.moments_step = update->ntimestep;
 }
 
-bool FixMRMagnetize::aligned_moments(double *dir) const
-{
-  if (mode_ != MODE_EXTERNAL) return false;
-  const double Hmag = std::sqrt(MR::dot3(Hlast_, Hlast_));
-  for (int k = 0; k < 3; ++k) dir[k] = Hmag > 0.0 ? Hlast_[k] / Hmag : 0.0;
-  return true;
-}
-
-// One Jacobi sweep: the target moments f(|H_i|) V_i H_i/|H_i| with
-// H_i = H_ext + sum_j H_j(r_i) over the pair's cutoff, from the current moments.
+// One Jacobi sweep (mr_local_field.h) over the pair's cutoff, from the current moments.
 // Returns the largest |target - m_i| relative to the largest target (all ranks).
 double FixMRMagnetize::local_sweep()
 {
-  double **x = atom->x;
-  double **mom = fix_moment_->array_atom;
-  const double *radius = atom->radius;
-  const int *mask = atom->mask;
-  const double cutf = pair_->cutoff_factor();
-  const int inum = list_->inum;
-  const int *ilist = list_->ilist;
-  const int *numneigh = list_->numneigh;
-  int **firstneigh = list_->firstneigh;
-
-  // Jacobi: all new moments from the old ones, then the update.
-  static const double zero3[3] = {0.0, 0.0, 0.0};
-  double dmax = 0.0, mmax = 0.0;
   const int nlocal = atom->nlocal;
   if ((int)newmom_.size() < 3 * nlocal) newmom_.resize(3 * nlocal);
-  for (int ii = 0; ii < inum; ++ii) {
-    const int i = ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
-    double Hi[3] = {H_[0], H_[1], H_[2]};
-    const int *jlist = firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; ++jj) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double *mj = mom[j];
-      if (mj[0] == 0.0 && mj[1] == 0.0 && mj[2] == 0.0) continue;
-      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
-      const double rsq = MR::dot3(del, del);
-      const double sigma = radius[i] + radius[j];
-      const double rc = 0.5 * cutf * sigma;
-      if (rsq >= rc * rc || rsq == 0.0) continue;
-      MR::add_dipole_H(del, rsq, mj, sigma, Hi);
-    }
-    const double Hmag = std::sqrt(MR::dot3(Hi, Hi));
-    const double r = radius[i];
-    const double m = MR::magnetization(curve_, Hmag, demag_) * MR::FOUR_THIRDS_PI * r * r * r;
-    const double *dir = zero3;
-    double d[3];
-    if (Hmag > 0.0) {
-      for (int k = 0; k < 3; ++k) d[k] = Hi[k] / Hmag;
-      dir = d;
-    }
-    double diff = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      newmom_[3 * i + k] = m * dir[k];
-      diff += (m * dir[k] - mom[i][k]) * (m * dir[k] - mom[i][k]);
-    }
-    if (diff > dmax * dmax) dmax = std::sqrt(diff);
-    if (m > mmax) mmax = m;
-  }
-  double loc[2] = {dmax, mmax}, glob[2];
+  const MR::DipoleAtoms atoms = {atom->x, atom->radius, fix_moment_->array_atom};
+  const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh, list_->firstneigh,
+                                  NEIGHMASK};
+  double loc[2], glob[2];
+  MR::local_targets(atoms, lists, atom->mask, groupbit, 0.5 * pair_->cutoff_factor(), curve_,
+                    demag_, st_.H, &newmom_[0], loc[0], loc[1]);
   MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
   target_scale_ = glob[1];
   if (glob[1] == 0.0) return glob[0] == 0.0 ? 0.0 : HUGE_VAL;
   return glob[0] / glob[1];
 }
 
-// m_i <- (1 - w) m_i + w target_i
-void FixMRMagnetize::apply_relaxed_sweep()
-{
-  double **mom = fix_moment_->array_atom;
-  const int *mask = atom->mask;
-  for (int i = 0; i < atom->nlocal; ++i) {
-    if (!(mask[i] & groupbit)) continue;
-    for (int k = 0; k < 3; ++k) mom[i][k] += relax_ * (newmom_[3 * i + k] - mom[i][k]);
-  }
-  fix_moment_->do_forward_comm();
-  moments_step_ = update->ntimestep;
-}
-
-// Anderson mixing (type II) of the sweeps of one solve: with the residual
-// f = target - m, the next moments are m + w f - sum_a gamma_a (dm_a + w df_a),
-// gamma minimizing |f - sum_a gamma_a df_a| over the last `history` sweeps.
-void FixMRMagnetize::apply_anderson_sweep()
+// The next moments from the last sweep's targets: relaxed, m + w (target - m), or
+// Anderson mixing (mr_anderson.h) of the sweeps of this solve, whose normal equations
+// are summed over all ranks, so the result does not depend on the rank count.
+void FixMRMagnetize::apply_sweep()
 {
   double **mom = fix_moment_->array_atom;
   const int *mask = atom->mask;
   const int n3 = 3 * atom->nlocal;
-  std::vector<double> x(n3, 0.0), f(n3, 0.0);
+  std::vector<double> x(n3, 0.0), f(n3, 0.0), sums, glob, next(n3);
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
     for (int k = 0; k < 3; ++k) {
@@ -400,83 +329,21 @@ void FixMRMagnetize::apply_anderson_sweep()
       f[3 * i + k] = newmom_[3 * i + k] - mom[i][k];
     }
   }
-  if (have_prev_) {
-    if ((int)hist_dx_.size() == depth_) {
-      hist_dx_.erase(hist_dx_.begin());
-      hist_df_.erase(hist_df_.begin());
-    }
-    hist_dx_.push_back(std::vector<double>(n3));
-    hist_df_.push_back(std::vector<double>(n3));
-    for (int q = 0; q < n3; ++q) {
-      hist_dx_.back()[q] = x[q] - prev_x_[q];
-      hist_df_.back()[q] = f[q] - prev_f_[q];
-    }
+  if (solver_ == SOLVER_ANDERSON) {
+    mixer_.record(x, f, sums);
+    glob.resize(sums.size());
+    if (!sums.empty())
+      MPI_Allreduce(&sums[0], &glob[0], (int)sums.size(), MPI_DOUBLE, MPI_SUM, world);
+    mixer_.next(glob, relax_, next);
+  } else {
+    for (int q = 0; q < n3; ++q) next[q] = x[q] + relax_ * f[q];
   }
-  prev_x_ = x;
-  prev_f_ = f;
-  have_prev_ = true;
-
-  const int m = hist_df_.size();
-  std::vector<double> gamma(m, 0.0);
-  if (m > 0) {
-    // normal equations (df_a . df_b) gamma = df_a . f, summed over all ranks
-    std::vector<double> loc(m * m + m, 0.0), glob(m * m + m);
-    for (int a = 0; a < m; ++a) {
-      for (int b = 0; b <= a; ++b) {
-        double sum = 0.0;
-        for (int q = 0; q < n3; ++q) sum += hist_df_[a][q] * hist_df_[b][q];
-        loc[a * m + b] = loc[b * m + a] = sum;
-      }
-      double sum = 0.0;
-      for (int q = 0; q < n3; ++q) sum += hist_df_[a][q] * f[q];
-      loc[m * m + a] = sum;
-    }
-    MPI_Allreduce(&loc[0], &glob[0], m * m + m, MPI_DOUBLE, MPI_SUM, world);
-    double dmax = 0.0;
-    for (int a = 0; a < m; ++a) dmax = glob[a * m + a] > dmax ? glob[a * m + a] : dmax;
-    for (int a = 0; a < m; ++a) glob[a * m + a] += 1e-12 * dmax;  // Tikhonov guard
-    // Gaussian elimination with partial pivoting on [G | r]
-    std::vector<double> G(glob.begin(), glob.begin() + m * m), r(glob.begin() + m * m, glob.end());
-    bool singular = dmax == 0.0;
-    for (int c = 0; c < m && !singular; ++c) {
-      int piv = c;
-      for (int a = c + 1; a < m; ++a)
-        if (std::fabs(G[a * m + c]) > std::fabs(G[piv * m + c])) piv = a;
-      if (G[piv * m + c] == 0.0) {
-        singular = true;
-        break;
-      }
-      if (piv != c) {
-        for (int b = 0; b < m; ++b) std::swap(G[c * m + b], G[piv * m + b]);
-        std::swap(r[c], r[piv]);
-      }
-      for (int a = c + 1; a < m; ++a) {
-        const double l = G[a * m + c] / G[c * m + c];
-        for (int b = c; b < m; ++b) G[a * m + b] -= l * G[c * m + b];
-        r[a] -= l * r[c];
-      }
-    }
-    if (!singular)
-      for (int c = m - 1; c >= 0; --c) {
-        double sum = r[c];
-        for (int b = c + 1; b < m; ++b) sum -= G[c * m + b] * gamma[b];
-        gamma[c] = sum / G[c * m + c];
-      }
-    else
-      gamma.assign(m, 0.0);
-  }
-
   for (int i = 0; i < atom->nlocal; ++i) {
     if (!(mask[i] & groupbit)) continue;
-    for (int k = 0; k < 3; ++k) {
-      const int q = 3 * i + k;
-      double v = x[q] + relax_ * f[q];
-      for (int a = 0; a < m; ++a) v -= gamma[a] * (hist_dx_[a][q] + relax_ * hist_df_[a][q]);
-      mom[i][k] = v;
-    }
+    for (int k = 0; k < 3; ++k) mom[i][k] = next[3 * i + k];
   }
   fix_moment_->do_forward_comm();
-  moments_step_ = update->ntimestep;
+  st_.moments_step = update->ntimestep;
 }
 
 void FixMRMagnetize::solve_local()
@@ -496,9 +363,7 @@ void FixMRMagnetize::solve_local()
   // Converged moments are kept as they are (the last sweep is not applied),
   // so a continued or restarted run that starts from them does not move them.
   double scale_first = 0.0, res_best = HUGE_VAL;
-  hist_dx_.clear();
-  hist_df_.clear();
-  have_prev_ = false;
+  mixer_.reset();
   while (it < max_iter_) {
     res = local_sweep();
     if (it == 0) scale_first = target_scale_;
@@ -508,16 +373,9 @@ void FixMRMagnetize::solve_local()
       break;
     }
     if (res < tolerance_) break;
-    if (solver_ == SOLVER_ANDERSON) {
-      if (res > 10.0 * res_best) {  // mixing went astray: restart it from here
-        hist_dx_.clear();
-        hist_df_.clear();
-        have_prev_ = false;
-      }
-      apply_anderson_sweep();
-    } else {
-      apply_relaxed_sweep();
-    }
+    if (solver_ == SOLVER_ANDERSON && res > 10.0 * res_best)
+      mixer_.reset();  // mixing went astray: restart it from here
+    apply_sweep();
     res_best = res < res_best ? res : res_best;
   }
   // Out of sweeps with the moments still growing (an unbounded linear curve past
@@ -532,26 +390,17 @@ void FixMRMagnetize::solve_local()
     ++n_diverged_;
     set_external_moments();
     fix_moment_->do_forward_comm();
-    if (comm->me == 0 && n_diverged_ == 1) {
-      char msg[512];
-      snprintf(msg, sizeof(msg),
-               "%s %s: local-field iteration diverged at step " BIGINT_FORMAT
-               " (residual %g after %d sweeps); moments reset to the external-field values. "
-               "Use a smaller 'relax', demag sphere, or mode external (further cases counted "
-               "in f_%s[6])",
-               STYLE, id, update->ntimestep, res, it, id);
-      error->warning(FLERR, msg);
-    }
+    if (comm->me == 0 && n_diverged_ == 1)
+      MR_WARN(lmp, "%s %s: local-field iteration diverged at step " BIGINT_FORMAT " (residual %g "
+              "after %d sweeps); moments reset to the external-field values. Use a smaller "
+              "'relax', demag sphere, or mode external (further cases counted in f_%s[6])",
+              STYLE, id, update->ntimestep, res, it, id);
   } else if (res >= tolerance_) {
     ++n_unconverged_;
-    if (comm->me == 0 && n_unconverged_ == 1) {
-      char msg[512];
-      snprintf(msg, sizeof(msg),
-               "%s %s: local-field iteration reached max_iter %d at step " BIGINT_FORMAT
-               " with residual %g > tolerance %g (further cases counted in f_%s[6])",
-               STYLE, id, max_iter_, update->ntimestep, res, tolerance_, id);
-      error->warning(FLERR, msg);
-    }
+    if (comm->me == 0 && n_unconverged_ == 1)
+      MR_WARN(lmp, "%s %s: local-field iteration reached max_iter %d at step " BIGINT_FORMAT
+              " with residual %g > tolerance %g (further cases counted in f_%s[6])", STYLE, id,
+              max_iter_, update->ntimestep, res, tolerance_, id);
   }
   have_moments_ = true;
 }
@@ -561,9 +410,9 @@ double FixMRMagnetize::compute_vector(int n)
   switch (n) {
     case 0: return last_iterations_;
     case 1: return last_residual_;
-    case 2: return H_[0];
-    case 3: return H_[1];
-    case 4: return H_[2];
+    case 2: return st_.H[0];
+    case 3: return st_.H[1];
+    case 4: return st_.H[2];
     case 5: return n_unconverged_ + n_diverged_;
     default: return 0.0;
   }
@@ -571,17 +420,10 @@ double FixMRMagnetize::compute_vector(int n)
 
 void FixMRMagnetize::write_restart(FILE *fp)
 {
-  // The pair's settings travel here too: a hybrid pair_style given again after
-  // read_restart rebuilds mr/dipole from the input, and init() compares.
-  PairMRDipole *pair = static_cast<PairMRDipole *>(force->pair_match("mr/dipole", 1));
-  double list[8] = {(double)RESTART_VERSION, (double)curve_.kind, curve_.chi, curve_.Ms,
-                    (double)mode_, demag_ ? 1.0 : 0.0, pair ? pair->cutoff_factor() : 0.0,
-                    pair ? (pair->torque_on() ? 1.0 : 0.0) : -1.0};
-  if (comm->me == 0) {
-    int size = 8 * sizeof(double);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 8, fp);
-  }
+  // the fix's own settings only (pair mr/dipole writes and compares its own)
+  const double list[6] = {(double)RESTART_VERSION, (double)curve_.kind, curve_.chi, curve_.Ms,
+                          (double)mode_, demag_ ? 1.0 : 0.0};
+  MR::write_restart_list(lmp, fp, list, 6);
 }
 
 void FixMRMagnetize::restart(char *buf)
@@ -590,20 +432,14 @@ void FixMRMagnetize::restart(char *buf)
   static const char *const kinds[3] = {"three_domain", "linear", "saturated"};
   static const char *const modes[2] = {"external", "local"};
   if ((int)list[0] != RESTART_VERSION) return;
-  restart_pair_[0] = list[6];
-  restart_pair_[1] = list[7];
   const int kind = (int)list[1];
   const bool changed = kind != curve_.kind || list[2] != curve_.chi || list[3] != curve_.Ms ||
                        (int)list[4] != mode_ || (list[5] != 0.0) != demag_;
-  if (changed && comm->me == 0 && kind >= 0 && kind < 3) {
-    char msg[512];
-    snprintf(msg, sizeof(msg),
-             "%s %s: the restart file was written with model %s (chi %g, Ms %g), mode %s, "
-             "demag %s; this input sets model %s (chi %g, Ms %g), mode %s, demag %s. "
-             "The moments continue under the new settings",
-             STYLE, id, kinds[kind], list[2], list[3], modes[(int)list[4] ? 1 : 0],
-             list[5] != 0.0 ? "sphere" : "none", kinds[curve_.kind], curve_.chi, curve_.Ms,
-             modes[mode_], demag_ ? "sphere" : "none");
-    error->warning(FLERR, msg);
-  }
+  if (changed && comm->me == 0 && kind >= 0 && kind < 3)
+    MR_WARN(lmp, "%s %s: the restart file was written with model %s (chi %g, Ms %g), mode %s, "
+            "demag %s; this input sets model %s (chi %g, Ms %g), mode %s, demag %s. "
+            "The moments continue under the new settings",
+            STYLE, id, kinds[kind], list[2], list[3], modes[(int)list[4] ? 1 : 0],
+            list[5] != 0.0 ? "sphere" : "none", kinds[curve_.kind], curve_.chi, curve_.Ms,
+            modes[mode_], demag_ ? "sphere" : "none");
 }

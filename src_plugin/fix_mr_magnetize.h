@@ -13,7 +13,9 @@ FixStyle(mr/magnetize,FixMRMagnetize)
 #include <vector>
 
 #include "fix.h"
+#include "mr_anderson.h"
 #include "mr_args.h"
+#include "mr_links.h"
 #include "mr_magnetization.h"
 
 namespace LAMMPS_NS {
@@ -35,13 +37,8 @@ class FixMRMagnetize : public Fix {
 
   // name of the fix property/atom (3-vector, A m^2) all mr/magnetize fixes share
   static const char *const MOMENT_PROPERTY;
-  const double *applied_field() const { return H_; }  // A/m, this step
-  // Step at which the moments last changed (for pair mr/dipole's `every`).
-  bigint moments_step() const { return moments_step_; }
-  // True if every moment of the group lies along one unit vector dir (mode
-  // external): pair mr/dipole then uses its aligned kernel.
-  bool aligned_moments(double *dir) const;
-  bool local_mode() const { return mode_ == MODE_LOCAL; }
+  // What pair mr/dipole reads: field, the moments' direction, when they changed.
+  const MR::MagneticState &state() const { return st_; }
 
  private:
   enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
@@ -54,14 +51,12 @@ class FixMRMagnetize : public Fix {
   int max_iter_;
   double relax_;
   int solver_;
-  int depth_;                    // Anderson: number of previous sweeps mixed
-  int every_;                    // mode local: solve every this many steps
+  int solve_every_;              // mode local: solve every this many steps
 
   MR::ScalarArg Harg_[3];
-  double H_[3];     // field this step
+  MR::MagneticState st_;  // published: field this step, direction, moments' step
   double Hlast_[3]; // field the moments were last computed for
   bool have_moments_;
-  bigint moments_step_;
   bool list_stale_;    // mode local: reneighbored since the local list was built
 
   class FixPropertyAtom *fix_moment_;
@@ -69,13 +64,8 @@ class FixMRMagnetize : public Fix {
   class PairMRDipole *pair_;
 
   std::vector<double> newmom_;  // targets of the last sweep
-  // Anderson history (owned atoms, 3 per atom): differences of moments and of
-  // residuals between successive sweeps, newest last; the previous sweep's values
-  std::vector<std::vector<double> > hist_dx_, hist_df_;
-  std::vector<double> prev_x_, prev_f_;
-  bool have_prev_;
+  MR::AndersonMixer mixer_;     // solver anderson: its history (owned atoms, 3 per atom)
   double target_scale_;         // largest target of the last sweep
-  double restart_pair_[2];       // pair settings read from a restart file
   int last_iterations_;
   double last_residual_;
   int n_unconverged_;
@@ -86,8 +76,7 @@ class FixMRMagnetize : public Fix {
   void set_external_moments();
   void solve_local();
   double local_sweep();
-  void apply_relaxed_sweep();
-  void apply_anderson_sweep();
+  void apply_sweep();
   void check_group_overlap();
 };
 

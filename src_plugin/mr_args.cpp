@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "comm.h"
 #include "error.h"
 #include "input.h"
 #include "lammps.h"
@@ -17,15 +18,30 @@ using namespace LAMMPS_NS;
 
 namespace MR {
 
-void fail(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+namespace {
+void emit(LAMMPS *lmp, const char *file, int line, bool error, const char *fmt, va_list ap)
 {
   char msg[1024];
+  vsnprintf(msg, sizeof(msg), fmt, ap);
+  if (error) lmp->error->all(file, line, msg);
+  lmp->error->warning(file, line, msg);
+}
+}  // namespace
+
+void fail(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+{
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(msg, sizeof(msg), fmt, ap);
-  va_end(ap);
-  lmp->error->all(file, line, msg);
+  emit(lmp, file, line, true, fmt, ap);
   abort();  // error->all does not return
+}
+
+void warn(LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  emit(lmp, file, line, false, fmt, ap);
+  va_end(ap);
 }
 
 void require_si_units(LAMMPS *lmp, const char *style)
@@ -70,6 +86,14 @@ int parse_int(LAMMPS *lmp, const char *style, const char *kw, const char *str)
   return (int)v;
 }
 
+void write_restart_list(LAMMPS *lmp, FILE *fp, const double *list, int n)
+{
+  if (lmp->comm->me != 0) return;
+  const int size = n * (int)sizeof(double);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), n, fp);
+}
+
 bool parse_yes_no(LAMMPS *lmp, const char *style, const char *kw, const char *str)
 {
   if (strcmp(str, "yes") == 0) return true;
@@ -108,6 +132,16 @@ double ScalarArg::value(LAMMPS *lmp) const
 {
   if (!name_) return constant_;
   return lmp->input->variable->compute_equal(ivar_);
+}
+
+double ScalarArg::finite_value(LAMMPS *lmp, const char *style, const char *kw) const
+{
+  const double v = value(lmp);
+  if (!std::isfinite(v))
+    MR_FAIL(lmp, "%s: keyword '%s' is %g%s%s at step " BIGINT_FORMAT " (it must be finite)",
+            style, kw, v, name_ ? " from variable v_" : "", name_ ? name_ : "",
+            lmp->update->ntimestep);
+  return v;
 }
 
 const char *ScalarArg::text() const

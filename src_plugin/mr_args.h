@@ -4,6 +4,8 @@
 #ifndef MR_ARGS_H
 #define MR_ARGS_H
 
+#include <cstdio>
+
 namespace LAMMPS_NS { class LAMMPS; }
 
 namespace MR {
@@ -14,6 +16,12 @@ void fail(LAMMPS_NS::LAMMPS *lmp, const char *file, int line, const char *fmt, .
 
 #define MR_FAIL(lmp, ...) MR::fail(lmp, __FILE__, __LINE__, __VA_ARGS__)
 
+// error->warning with a printf-style message (call on rank 0: LIGGGHTS prints it there)
+void warn(LAMMPS_NS::LAMMPS *lmp, const char *file, int line, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+#define MR_WARN(lmp, ...) MR::warn(lmp, __FILE__, __LINE__, __VA_ARGS__)
+
 // The next value of keyword `kw`: arg[iarg + 1], or an error naming the keyword.
 const char *value_of(LAMMPS_NS::LAMMPS *lmp, const char *style, int narg, char **arg, int iarg,
                      int offset = 1);
@@ -23,6 +31,8 @@ int parse_int(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const c
 // The constants of the mr/ styles are SI: any other `units` is an error naming it.
 void require_si_units(LAMMPS_NS::LAMMPS *lmp, const char *style);
 bool parse_yes_no(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+// A fix's global restart record: n doubles, written by rank 0 (Fix::write_restart).
+void write_restart_list(LAMMPS_NS::LAMMPS *lmp, FILE *fp, const double *list, int n);
 
 // A value that is a number or v_name (an equal-style variable, evaluated when
 // asked, so that it may change during a run).
@@ -33,6 +43,9 @@ class ScalarArg {
   void parse(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
   void init(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw);  // resolves the variable
   double value(LAMMPS_NS::LAMMPS *lmp) const;
+  // value(), which must be finite: an inf or NaN (a variable gone wrong during a run)
+  // stops the run with the style, keyword, variable, value and step.
+  double finite_value(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw) const;
   bool is_variable() const { return name_ != 0; }
   const char *text() const;
 

@@ -19,8 +19,7 @@
 
 #include "fix_mr_magnetize.h"
 #include "mr_args.h"
-#include "mr_dipole.h"
-#include "mr_magnetization.h"
+#include "mr_links.h"
 #include "mr_register.h"
 
 using namespace LAMMPS_NS;
@@ -30,10 +29,8 @@ const char *const STYLE = "Pair mr/dipole";
 }
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
-    : Pair(lmp), cutoff_factor_(6.0), torque_(true), every_(1), halo_mode_(HALO_AUTO),
-      halo_(false), last_eval_(-1), saved_eng_(0.0), fix_moment_(0), stride_(0),
-      own_newton_(false), aligned_(false), comm_eatom_(false), comm_vatom_(false), ntotal_(0),
-      hbuilt_(-1)
+    : Pair(lmp), halo_(false), last_eval_(-1), saved_eng_(0.0), fix_moment_(0), own_newton_(false),
+      aligned_(false), comm_eatom_(false), comm_vatom_(false), hbuilt_(-1)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -64,33 +61,7 @@ void PairMRDipole::allocate()
 
 void PairMRDipole::settings(int narg, char **arg)
 {
-  int iarg = 0;
-  while (iarg < narg) {
-    const char *kw = arg[iarg];
-    if (strcmp(kw, "cutoff_factor") == 0) {
-      cutoff_factor_ = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
-      if (!(cutoff_factor_ > 2.0))
-        MR_FAIL(lmp, "%s: cutoff_factor must be > 2 (the cutoff is cutoff_factor (R_i+R_j)/2, "
-                "so 2 or less lies inside contact), got %g", STYLE, cutoff_factor_);
-      iarg += 2;
-    } else if (strcmp(kw, "torque") == 0) {
-      torque_ = MR::parse_yes_no(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
-      iarg += 2;
-    } else if (strcmp(kw, "every") == 0) {
-      every_ = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
-      if (every_ < 1) MR_FAIL(lmp, "%s: every must be >= 1, got %d", STYLE, every_);
-      iarg += 2;
-    } else if (strcmp(kw, "halo") == 0) {
-      const char *v = MR::value_of(lmp, STYLE, narg, arg, iarg);
-      if (strcmp(v, "auto") == 0) halo_mode_ = HALO_AUTO;
-      else if (strcmp(v, "yes") == 0) halo_mode_ = HALO_YES;
-      else if (strcmp(v, "no") == 0) halo_mode_ = HALO_NO;
-      else MR_FAIL(lmp, "%s: halo must be auto, yes or no, got '%s'", STYLE, v);
-      iarg += 2;
-    } else {
-      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every, halo)", STYLE, kw);
-    }
-  }
+  set_.parse(lmp, STYLE, narg, arg);
 }
 
 void PairMRDipole::coeff(int narg, char **arg)
@@ -109,34 +80,29 @@ void PairMRDipole::coeff(int narg, char **arg)
 
 void PairMRDipole::init_style()
 {
+  MR::require_si_units(lmp, STYLE);
+  int ninstances = 0;
+  MR::dipole_pair(lmp, &ninstances);
+  if (ninstances > 1)
+    MR_FAIL(lmp, "%s: pair_style hybrid holds %d mr/dipole sub-styles; each would add the whole "
+            "dipole force of every magnetic pair (the force would be %d times too large): use "
+            "one mr/dipole", STYLE, ninstances, ninstances);
   if (!atom->radius_flag)
     MR_FAIL(lmp, "%s requires per-atom radius (atom_style sphere or granular)", STYLE);
-  if (torque_ && !atom->torque_flag)
+  if (set_.torque && !atom->torque_flag)
     MR_FAIL(lmp, "%s with torque yes requires per-atom torque (atom_style sphere or granular), "
             "or use torque no", STYLE);
 
-  fix_magnetize_.clear();
-  for (int ifix = 0; ifix < modify->nfix; ++ifix)
-    if (strcmp(modify->fix[ifix]->style, "mr/magnetize") == 0)
-      fix_magnetize_.push_back(static_cast<FixMRMagnetize *>(modify->fix[ifix]));
+  fix_magnetize_ = MR::magnetize_fixes(lmp);
   if (fix_magnetize_.empty())
     MR_FAIL(lmp, "%s requires a fix mr/magnetize (it sets the moments)", STYLE);
   fix_moment_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(
       FixMRMagnetize::MOMENT_PROPERTY, "property/atom", "vector", 3, 0, force->pair_style));
 
-  // The own halo needs no long-range ghosts, which a local-field solve does;
-  // auto takes it where the per-step ghost traffic is not paid for by an
-  // evaluation every step.
   bool local = false;
   for (size_t k = 0; k < fix_magnetize_.size(); ++k)
-    local = local || fix_magnetize_[k]->local_mode();
-  if (halo_mode_ == HALO_YES && local)
-    MR_FAIL(lmp, "%s: halo yes cannot serve fix mr/magnetize mode local (its local field needs "
-            "LIGGGHTS' ghost atoms out to the cutoff): use halo no or auto", STYLE);
-  if (halo_mode_ == HALO_YES && domain->triclinic)
-    MR_FAIL(lmp, "%s: halo yes needs an orthogonal box: use halo no or auto", STYLE);
-  halo_ = halo_mode_ == HALO_YES ||
-          (halo_mode_ == HALO_AUTO && every_ > 1 && !local && !domain->triclinic);
+    local = local || fix_magnetize_[k]->state().local;
+  halo_ = set_.own_halo(lmp, STYLE, local, domain->triclinic != 0);
 
   // Each pair once: with newton off (required by the granular pair) the list is
   // still a newton-on one and the ghost halves come home by reverse_comm_pair.
@@ -148,6 +114,25 @@ void PairMRDipole::init_style()
     if (own_newton_) neighbor->requests[irequest]->newton = 1;
   }
   set_type_radii();
+  check_cutoff_bound();
+
+  set_.compare_with_restart(lmp, STYLE);
+}
+
+// A cutoff many box lengths long multiplies the periodic images of every atom (own
+// halo) or LIGGGHTS' ghosts: refused here, with the numbers, before memory runs out.
+void PairMRDipole::check_cutoff_bound()
+{
+  const double rc = max_cutoff(), skin = neighbor->skin;
+  const double images = MR::image_bound(rc, skin, domain->prd, domain->periodicity);
+  const double entries = images * (double)atom->natoms;
+  if (images > MR::HALO_MAX_IMAGES || entries > MR::HALO_MAX_ENTRIES)
+    MR_FAIL(lmp, "%s: cutoff %g m (cutoff_factor %g x largest radius %g m) plus skin %g m reaches "
+            "up to %.4g periodic images of each atom in the %g x %g x %g m box (%.4g entries for "
+            "%.0f atoms); the bound is %g images and %g entries (doc/pair_mr_dipole.md): use a "
+            "smaller cutoff_factor", STYLE, rc, set_.cutoff_factor, rc / set_.cutoff_factor, skin,
+            images, domain->prd[0], domain->prd[1], domain->prd[2], entries,
+            (double)atom->natoms, MR::HALO_MAX_IMAGES, MR::HALO_MAX_ENTRIES);
 }
 
 // Per-type largest radius over all atoms now present; a type with no atom yet
@@ -173,14 +158,14 @@ double PairMRDipole::max_cutoff() const
 {
   double r = 0.0;
   for (size_t t = 1; t < maxrad_.size(); ++t) r = maxrad_[t] > r ? maxrad_[t] : r;
-  return cutoff_factor_ * r;
+  return set_.cutoff_factor * r;
 }
 
 double PairMRDipole::init_one(int i, int j)
 {
   // own halo: LIGGGHTS' lists and ghost shell need reach no farther than contact
   if (halo_) return maxrad_[i] + maxrad_[j];
-  return 0.5 * cutoff_factor_ * (maxrad_[i] + maxrad_[j]);
+  return 0.5 * set_.cutoff_factor * (maxrad_[i] + maxrad_[j]);
 }
 
 // The neighbor cutoff was set from the radii at init; a larger atom since
@@ -199,36 +184,16 @@ void PairMRDipole::check_radii()
             "start a new 'run' after inserting or growing particles", STYLE);
 }
 
-// The common direction of all moments, if there is one (every fix in mode
-// external; fixes with zero field have zero moments and do not count).
-bool PairMRDipole::aligned_direction(double *h) const
-{
-  bool have = false;
-  for (size_t k = 0; k < fix_magnetize_.size(); ++k) {
-    double d[3];
-    if (!fix_magnetize_[k]->aligned_moments(d)) return false;
-    if (d[0] == 0.0 && d[1] == 0.0 && d[2] == 0.0) continue;
-    if (!have) {
-      h[0] = d[0], h[1] = d[1], h[2] = d[2];
-      have = true;
-    } else if (d[0] != h[0] || d[1] != h[1] || d[2] != h[2]) {
-      return false;
-    }
-  }
-  if (!have) h[0] = h[1] = 0.0, h[2] = 1.0;
-  return true;
-}
-
 // `every k`: a full evaluation is due at the first step of a run, on every
 // reneighboring (atom indices change), when any moment changed, when per-atom
 // energy/virial is asked for, and k steps after the last one.
 bool PairMRDipole::evaluation_due() const
 {
-  if (every_ <= 1 || update->setupflag || neighbor->ago == 0) return true;
+  if (set_.every <= 1 || update->setupflag || neighbor->ago == 0) return true;
   if (comm_eatom_ || comm_vatom_) return true;
-  if (update->ntimestep - last_eval_ >= every_) return true;
+  if (update->ntimestep - last_eval_ >= set_.every) return true;
   for (size_t k = 0; k < fix_magnetize_.size(); ++k)
-    if (fix_magnetize_[k]->moments_step() > last_eval_) return true;
+    if (fix_magnetize_[k]->state().moments_step > last_eval_) return true;
   return false;
 }
 
@@ -259,7 +224,7 @@ void PairMRDipole::compute(int eflag, int vflag)
     for (int k = 0; k < 6; ++k) vir0[k] = virial[k];
 
     double h[3];
-    aligned_ = aligned_direction(h);
+    aligned_ = MR::common_direction(fix_magnetize_, h);
     if (halo_) {
       evaluate_halo(aligned_ ? h : 0);
     } else {
@@ -268,7 +233,7 @@ void PairMRDipole::compute(int eflag, int vflag)
     }
 
     last_eval_ = update->ntimestep;
-    if (every_ > 1) {
+    if (set_.every > 1) {
       saved_.assign(acc_.begin(), acc_.begin() + 6 * (size_t)nadd);
       saved_eng_ = eng_vdwl - eng0;
       for (int k = 0; k < 6; ++k) saved_virial_[k] = virial[k] - vir0[k];
@@ -280,16 +245,16 @@ void PairMRDipole::compute(int eflag, int vflag)
       for (int k = 0; k < 6; ++k) virial[k] += saved_virial_[k];
   }
 
-  const double *a = every_ > 1 ? &saved_[0] : &acc_[0];
+  const double *a = set_.every > 1 ? &saved_[0] : &acc_[0];
   double **f = atom->f;
   double **torque = atom->torque;
   for (int i = 0; i < nadd; ++i, a += 6) {
     f[i][0] += a[0], f[i][1] += a[1], f[i][2] += a[2];
-    if (torque_) torque[i][0] += a[3], torque[i][1] += a[4], torque[i][2] += a[5];
+    if (set_.torque) torque[i][0] += a[3], torque[i][1] += a[4], torque[i][2] += a[5];
   }
 
   // moments along their own fix's applied field (mode external): m x B_ext = 0
-  if (torque_ && !aligned_) add_external_torque();
+  if (set_.torque && !aligned_) add_external_torque();
   if (vflag_fdotr) virial_fdotr_compute();
 }
 
@@ -329,99 +294,13 @@ void PairMRDipole::pack_atoms(const double *h)
   xs_.resize(4 * (size_t)nall);
   ms_.resize(4 * (size_t)nall);
   mh_.resize(nall);
-  for (int k = 0; k < nall; ++k) {
-    double *xk = &xs_[4 * k], *mk = &ms_[4 * k];
-    xk[0] = x[k][0], xk[1] = x[k][1], xk[2] = x[k][2], xk[3] = radius[k];
-    mk[0] = mom[k][0], mk[1] = mom[k][1], mk[2] = mom[k][2];
-    mk[3] = (mom[k][0] != 0.0 || mom[k][1] != 0.0 || mom[k][2] != 0.0) ? 1.0 : 0.0;
-    if (h) mh_[k] = mom[k][0] * h[0] + mom[k][1] * h[1] + mom[k][2] * h[2];
-  }
+  for (int k = 0; k < nall; ++k)
+    MR::pack_atom(x[k], radius[k], mom[k], h, &xs_[4 * k], &ms_[4 * k], &mh_[k]);
   int maxj = 0;
   for (int ii = 0; ii < list->inum; ++ii)
     if (list->numneigh[list->ilist[ii]] > maxj) maxj = list->numneigh[list->ilist[ii]];
-  stride_ = maxj + 8;
-  batch_.resize(NBATCH * (size_t)stride_);
-  bj_.resize(stride_);
+  batch_.reserve(maxj);
 }
-
-// The partners of i (position and radius xi) inside the cutoff with a nonzero
-// moment (aligned: or a zero one; branch-free: every candidate is written, the
-// count advances only for real ones), gathered into the first columns of the batch: the accumulator
-// row bj (the partner's index j, or with MAPPED its halo entry's row), dx dy dz
-// sigma and m_j.h (ALIGNED: all moments along h, so m_j.h = 0 means m_j = 0)
-// or m_j, so that the kernel loops read contiguous memory.
-template <bool ALIGNED, bool MAPPED> int PairMRDipole::gather(const double *xi4, const int *jlist,
-                                                             int jnum)
-{
-  const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0];
-  const int *row = MAPPED ? &hrow_[0] : 0;
-  const double xi = xi4[0], yi = xi4[1], zi = xi4[2], ri = xi4[3];
-  const double cutf = 0.5 * cutoff_factor_;
-  double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ), *sig = col(C_SIG);
-  double *m0 = col(C_MX), *m1 = col(C_MY), *m2 = col(C_MZ);
-  int *bj = &bj_[0];
-  int n = 0;
-  for (int jj = 0; jj < jnum; ++jj) {
-    const int j = jlist[jj] & NEIGHMASK;
-    const double *xj = xs + 4 * j;
-    const double ddx = xi - xj[0], ddy = yi - xj[1], ddz = zi - xj[2];
-    const double r2 = ddx * ddx + ddy * ddy + ddz * ddz;
-    const double sigma = ri + xj[3];
-    const double rc = cutf * sigma;
-    bj[n] = MAPPED ? row[j] : j;
-    dx[n] = ddx, dy[n] = ddy, dz[n] = ddz, sig[n] = sigma;
-    // aligned: a partner without moment (m_j.h = 0) adds exact zeros, so it
-    // needs no test; r2 > 0 drops coincident atoms (one compare, no NaN branch)
-    if (ALIGNED) {
-      m0[n] = mh[j];
-      n += (r2 < rc * rc) & (r2 > 0.0);
-    } else {
-      const double *mj = ms + 4 * j;
-      m0[n] = mj[0], m1[n] = mj[1], m2[n] = mj[2];
-      n += (r2 < rc * rc) & (r2 > 0.0) & (mj[3] > 0.0);
-    }
-  }
-  return n;
-}
-
-namespace {
-
-// The kernels over one atom's gathered partners (restrict: the columns do not
-// alias, so the loops vectorize; noinline: inlined into evaluate, GCC loses that).
-__attribute__((noinline)) void aligned_block(
-    int n, const double *__restrict__ dx, const double *__restrict__ dy,
-    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ muj,
-    double kmi, const double *h, double *__restrict__ Fx, double *__restrict__ Fy,
-    double *__restrict__ Fz, double *__restrict__ Ax, double *__restrict__ Ay,
-    double *__restrict__ Az, double *__restrict__ U)
-{
-  const double hx = h[0], hy = h[1], hz = h[2];
-  for (int k = 0; k < n; ++k) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    MR::dipole_pair_aligned(dx[k], dy[k], dz[k], rsq, sig[k], kmi * muj[k], hx, hy, hz, Fx[k],
-                            Fy[k], Fz[k], Ax[k], Ay[k], Az[k], U[k]);
-  }
-}
-
-__attribute__((noinline)) void general_block(
-    int n, const double *__restrict__ dx, const double *__restrict__ dy,
-    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ mjx,
-    const double *__restrict__ mjy, const double *__restrict__ mjz, const double *mi,
-    double *__restrict__ Fx, double *__restrict__ Fy, double *__restrict__ Fz,
-    double *__restrict__ Tix, double *__restrict__ Tiy, double *__restrict__ Tiz,
-    double *__restrict__ Tjx, double *__restrict__ Tjy, double *__restrict__ Tjz,
-    double *__restrict__ U)
-{
-  const double mx = mi[0], my = mi[1], mz = mi[2];
-  for (int k = 0; k < n; ++k) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    MR::dipole_pair_general(dx[k], dy[k], dz[k], rsq, sig[k], mx, my, mz, mjx[k], mjy[k], mjz[k],
-                            Fx[k], Fy[k], Fz[k], Tix[k], Tiy[k], Tiz[k], Tjx[k], Tjy[k], Tjz[k],
-                            U[k]);
-  }
-}
-
-}  // namespace
 
 // All pairs of the list, each once, into acc_. h: the common direction of the
 // moments (the reduced kernel, torques as h x sum of A), or NULL (general kernel).
@@ -435,10 +314,12 @@ void PairMRDipole::evaluate(const double *h)
     const int *jl = list->firstneigh[i];
     const int jn = list->numneigh[i];
     const double *xi = &xs_[4 * i];
-    const int n = h ? gather<true, false>(xi, jl, jn) : gather<false, false>(xi, jl, jn);
+    const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0], cutf = 0.5 * set_.cutoff_factor;
+    const int n = h ? batch_.gather<true, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf)
+                    : batch_.gather<false, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf);
     if (n) add_batch(i, n, mi, h ? mh_[i] : 0.0, h, 1);  // the list holds each pair once
   }
-  if (h) rotate_torques(h, atom->nlocal + atom->nghost);
+  if (h) MR::rotate_torques(h, atom->nlocal + atom->nghost, &acc_[0]);
 }
 
 // The gathered partners of i through the kernel, into the accumulators: i's row
@@ -447,285 +328,75 @@ void PairMRDipole::evaluate(const double *h)
 void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const double *h,
                              int newton)
 {
-  const int nlocal = atom->nlocal;
-  const double *dx = col(C_DX), *dy = col(C_DY), *dz = col(C_DZ);
-  const double *sig = col(C_SIG), *mx = col(C_MX), *my = col(C_MY), *mz = col(C_MZ);
-  double *Fx = col(C_FX), *Fy = col(C_FY), *Fz = col(C_FZ), *Tix = col(C_TIX);
-  double *Tiy = col(C_TIY), *Tiz = col(C_TIZ), *U = col(C_U);
-  // aligned: T_i = T_j (= h x A), one set of columns serves both
-  double *Tjx = h ? Tix : col(C_TJX), *Tjy = h ? Tiy : col(C_TJY), *Tjz = h ? Tiz : col(C_TJZ);
-  const int *bj = &bj_[0];
-  double *acc = &acc_[0];
-  if (h)
-    aligned_block(n, dx, dy, dz, sig, mx, MR::MU0_OVER_4PI * mhi, h, Fx, Fy, Fz, Tix, Tiy, Tiz,
-                  U);
-  else
-    general_block(n, dx, dy, dz, sig, mx, my, mz, mi, Fx, Fy, Fz, Tix, Tiy, Tiz, Tjx, Tjy, Tjz,
-                  U);
-  double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-  for (int k = 0; k < n; ++k) {
-    double *aj = acc + 6 * bj[k];
-    ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
-    ai[3] += Tix[k], ai[4] += Tiy[k], ai[5] += Tiz[k];
-    aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
-    aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
-  }
-  for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
+  typedef MR::DipoleBatch B;
+  batch_.run(n, mi, mhi, h);
+  batch_.accumulate(n, i, h != 0, &acc_[0]);
+  const double *dx = batch_.col(B::DX), *dy = batch_.col(B::DY), *dz = batch_.col(B::DZ);
+  const double *Fx = batch_.col(B::FX), *Fy = batch_.col(B::FY), *Fz = batch_.col(B::FZ);
+  const double *U = batch_.col(B::U);
+  const int *bj = batch_.rows();
   if (evflag)
     for (int k = 0; k < n; ++k)
-      ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k], dz[k]);
+      ev_tally_xyz(i, bj[k], atom->nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
+                   dz[k]);
 }
 
-// aligned kernel: the torque columns summed A; the torque is h x A
-void PairMRDipole::rotate_torques(const double *h, int nrows)
-{
-  double *acc = &acc_[0];
-  for (int i = 0; i < nrows; ++i) {
-    double *ai = acc + 6 * i, t[3];
-    MR::cross3(h, ai + 3, t);
-    ai[3] = t[0], ai[4] = t[1], ai[5] = t[2];
-  }
-}
-
-// Own halo (keyword halo): every rank receives the moments and positions of all
-// magnetic atoms and keeps the periodic images that can reach its subdomain,
-// with a list of partners per owned atom (within cutoff + skin) built when
-// LIGGGHTS reneighbors or an atom has moved skin/2. A pair is listed once where
-// both atoms are owned here (by the lower global index; an atom and its own
-// image by the image's sign) and on both ranks where they are not, each
-// keeping its own atom's share.
-void PairMRDipole::gather_all()
+// Own halo (keyword halo, mr_halo.h): the magnetic atoms of all ranks and their
+// periodic images within reach; the partner list is rebuilt when LIGGGHTS reneighbors
+// or an atom has moved skin/2. Rows 0..nlocal-1 of acc_ are the owned atoms, row
+// nlocal takes the shares of other ranks' atoms (dropped).
+void PairMRDipole::evaluate_halo(const double *h)
 {
   const int nlocal = atom->nlocal;
   double **x = atom->x;
   double **mom = fix_moment_->array_atom;
   const double *radius = atom->radius;
-  sent_local_.clear();
-  sendbuf_.clear();
+  hsend_.clear();
+  hlocal_.clear();
   for (int i = 0; i < nlocal; ++i) {
     if (mom[i][0] == 0.0 && mom[i][1] == 0.0 && mom[i][2] == 0.0) continue;
-    sent_local_.push_back(i);
-    const double v[HREC] = {x[i][0],   x[i][1],   x[i][2],   radius[i],
-                            mom[i][0], mom[i][1], mom[i][2], (double)atom->tag[i],
-                            (double)atom->type[i], (double)atom->mask[i],
-                            atom->molecule ? (double)atom->molecule[i] : -1.0};
-    sendbuf_.insert(sendbuf_.end(), v, v + HREC);
+    const MR::HaloRecord r = {x[i][0], x[i][1], x[i][2], radius[i],
+                              {mom[i][0], mom[i][1], mom[i][2]}, atom->tag[i], atom->type[i],
+                              atom->mask[i], atom->molecule ? atom->molecule[i] : -1};
+    hsend_.push_back(r);
+    hlocal_.push_back(i);
   }
-  const int nprocs = comm->nprocs, me = comm->me;
-  int nsend = (int)sent_local_.size();
-  counts_.resize(nprocs);
-  displs_.resize(nprocs);
-  MPI_Allgather(&nsend, 1, MPI_INT, &counts_[0], 1, MPI_INT, world);
-  std::vector<int> cr(nprocs), dr(nprocs);
-  ntotal_ = 0;
-  for (int p = 0; p < nprocs; ++p) {
-    displs_[p] = ntotal_, dr[p] = HREC * ntotal_, cr[p] = HREC * counts_[p];
-    ntotal_ += counts_[p];
+  halo_list_.gather(world, hsend_, hlocal_, nlocal);
+  if (hbuilt_ >= 0 && neighbor->lastcall <= hbuilt_ && halo_list_.list_valid(neighbor->skin)) {
+    halo_list_.pack(h);
+  } else {
+    halo_list_.build(domain->sublo, domain->subhi, domain->prd, domain->periodicity,
+                     max_cutoff(), neighbor->skin, 0.5 * set_.cutoff_factor, nlocal, x, radius,
+                     &PairMRDipole::interacts, this, h);
+    batch_.reserve(halo_list_.max_partners());
+    hbuilt_ = update->ntimestep;
   }
-  recvbuf_.resize(HREC * (size_t)ntotal_ + 1);
-  MPI_Allgatherv(nsend ? &sendbuf_[0] : 0, HREC * nsend, MPI_DOUBLE, &recvbuf_[0], &cr[0],
-                 &dr[0], MPI_DOUBLE, world);
-  gidx_.assign(nlocal, -1);
-  for (int p = 0; p < nsend; ++p) gidx_[sent_local_[p]] = displs_[me] + p;
-}
-
-// The halo list is still valid: no reneighboring since it was built, the same
-// atoms in the same order, none moved skin/2 (every rank sees the same data,
-// so all decide alike).
-bool PairMRDipole::halo_list_valid() const
-{
-  if (hbuilt_ < 0 || neighbor->lastcall > hbuilt_ || ntotal_ != (int)hx0_.size() / 4) return false;
-  const double lim = 0.25 * neighbor->skin * neighbor->skin;
-  for (int g = 0; g < ntotal_; ++g) {
-    const double *r = &recvbuf_[HREC * (size_t)g], *r0 = &hx0_[4 * (size_t)g];
-    if (r[7] != r0[3]) return false;
-    const double dx = r[0] - r0[0], dy = r[1] - r0[1], dz = r[2] - r0[2];
-    if (dx * dx + dy * dy + dz * dz > lim) return false;
-  }
-  return true;
-}
-
-// The periodic images of the gathered atoms within reach of this subdomain,
-// and each owned atom's partners among them.
-void PairMRDipole::build_halo_list(const double *h)
-{
-  const int nlocal = atom->nlocal, me = comm->me;
-  // region: the subdomain and the owned atoms (which may have left it since
-  // reneighboring), widened by the cutoff and the skin; images: every shift
-  // that can bring a gathered atom into it
-  const double rc = max_cutoff(), skin = neighbor->skin;
-  const double pad = rc + skin;
-  double **x = atom->x;
-  int nimg[3], nbin[3], base = 1;
-  double lo[3], hi[3], prd[3], binv[3];
-  for (int d = 0; d < 3; ++d) {
-    lo[d] = domain->sublo[d], hi[d] = domain->subhi[d];
-    for (int i = 0; i < nlocal; ++i) {
-      lo[d] = x[i][d] < lo[d] ? x[i][d] : lo[d];
-      hi[d] = x[i][d] > hi[d] ? x[i][d] : hi[d];
-    }
-    lo[d] -= pad, hi[d] += pad;
-    prd[d] = domain->prd[d];
-    nimg[d] = 0;
-    if (domain->periodicity[d] && ntotal_ > 0) {
-      double gmin = recvbuf_[d], gmax = recvbuf_[d];
-      for (int g = 1; g < ntotal_; ++g) {
-        const double v = recvbuf_[HREC * (size_t)g + d];
-        gmin = v < gmin ? v : gmin, gmax = v > gmax ? v : gmax;
-      }
-      const int smin = (int)std::floor((lo[d] - gmax) / prd[d]);
-      const int smax = (int)std::ceil((hi[d] - gmin) / prd[d]);
-      nimg[d] = -smin > smax ? -smin : smax;
-    }
-    if (2 * nimg[d] + 1 > base) base = 2 * nimg[d] + 1;
-    // bins >= (rc + skin)/2: the partners of an atom lie within two bins of its own
-    nbin[d] = (int)((hi[d] - lo[d]) / (0.5 * (rc + skin)));
-    if (nbin[d] < 1) nbin[d] = 1;
-    binv[d] = nbin[d] / (hi[d] - lo[d]);
-  }
-  struct Bin {
-    int n[3];
-    double lo[3], inv[3];
-    int of(const double *p, int *b) const {
-      for (int d = 0; d < 3; ++d) {
-        b[d] = (int)((p[d] - lo[d]) * inv[d]);
-        b[d] = b[d] < 0 ? 0 : (b[d] >= n[d] ? n[d] - 1 : b[d]);
-      }
-      return (b[2] * n[1] + b[1]) * n[0] + b[0];
-    }
-  } bins;
-  for (int d = 0; d < 3; ++d) bins.n[d] = nbin[d], bins.lo[d] = lo[d], bins.inv[d] = binv[d];
-  const int nbins = nbin[0] * nbin[1] * nbin[2];
-
-  hg_.clear(), hshift_.clear();
-  std::vector<int> ebin, hcode;  // image code: antisymmetric in the shift
-  for (int g = 0; g < ntotal_; ++g) {
-    const double *r = &recvbuf_[HREC * (size_t)g];
-    for (int sx = -nimg[0]; sx <= nimg[0]; ++sx)
-      for (int sy = -nimg[1]; sy <= nimg[1]; ++sy)
-        for (int sz = -nimg[2]; sz <= nimg[2]; ++sz) {
-          const double s[3] = {sx * prd[0], sy * prd[1], sz * prd[2]};
-          const double p[3] = {r[0] + s[0], r[1] + s[1], r[2] + s[2]};
-          if (p[0] < lo[0] || p[0] >= hi[0] || p[1] < lo[1] || p[1] >= hi[1] || p[2] < lo[2] ||
-              p[2] >= hi[2])
-            continue;
-          int b[3];
-          hg_.push_back(g);
-          hshift_.insert(hshift_.end(), s, s + 3);
-          hcode.push_back((sx * base + sy) * base + sz);
-          ebin.push_back(bins.of(p, b));
-        }
-  }
-  const int nh = (int)hg_.size();
-  const int mine0 = displs_[me], mine1 = displs_[me] + counts_[me];
-  hrow_.resize(nh);
-  for (int e = 0; e < nh; ++e)
-    hrow_[e] = (hg_[e] >= mine0 && hg_[e] < mine1) ? sent_local_[hg_[e] - mine0] : nlocal;
-  update_halo(h);
-
-  // entries sorted by bin
-  std::vector<int> start(nbins + 1, 0), order(nh);
-  for (int e = 0; e < nh; ++e) ++start[ebin[e] + 1];
-  for (int c = 0; c < nbins; ++c) start[c + 1] += start[c];
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int e = 0; e < nh; ++e) order[fill[ebin[e]]++] = e;
-
-  const double *radius = atom->radius;
-  const double cutf = 0.5 * cutoff_factor_;
-  const double *xs = &xs_[0];
-  hfirst_.assign(nlocal + 1, 0);
-  hlist_.clear();
-  int maxn = 0;
+  const double *xs = halo_list_.xs(), *ms = halo_list_.ms(), *mh = halo_list_.mh();
+  const int *row = halo_list_.rows();
+  const double cutf = 0.5 * set_.cutoff_factor;
   for (int i = 0; i < nlocal; ++i) {
-    hfirst_[i] = (int)hlist_.size();
-    const int gi = gidx_[i];
-    if (gi >= 0) {
-      int b[3];
-      bins.of(x[i], b);
-      for (int z = b[2] - 2; z <= b[2] + 2; ++z)
-        for (int y = b[1] - 2; y <= b[1] + 2; ++y) {
-          if (z < 0 || z >= nbin[2] || y < 0 || y >= nbin[1]) continue;
-          const int row = (z * nbin[1] + y) * nbin[0];
-          const int x0 = b[0] - 2 < 0 ? 0 : b[0] - 2;
-          const int x1 = b[0] + 2 >= nbin[0] ? nbin[0] - 1 : b[0] + 2;
-          for (int k = start[row + x0]; k < start[row + x1 + 1]; ++k) {
-            const int e = order[k];
-            const double *xj = xs + 4 * e;
-            const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
-            const double rl = cutf * (radius[i] + xj[3]) + skin;
-            const bool keep =
-                hrow_[e] == nlocal || hg_[e] > gi || (hg_[e] == gi && hcode[e] > 0);
-            if (keep && dx * dx + dy * dy + dz * dz < rl * rl && interacts(i, hg_[e]))
-              hlist_.push_back(e);
-          }
-        }
-    }
-    const int n = (int)hlist_.size() - hfirst_[i];
-    maxn = n > maxn ? n : maxn;
+    if (halo_list_.gathered_index(i) < 0) continue;  // no moment
+    const double xi[4] = {x[i][0], x[i][1], x[i][2], radius[i]};
+    const int *jl = halo_list_.partners(i);
+    const int jn = halo_list_.num_partners(i);
+    const double mhi = h ? MR::dot3(mom[i], h) : 0.0;
+    const int n = h ? batch_.gather<true, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf)
+                    : batch_.gather<false, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf);
+    if (n) add_batch(i, n, mom[i], mhi, h, 0);
   }
-  hfirst_[nlocal] = (int)hlist_.size();
-  stride_ = maxn + 8;
-  batch_.resize(NBATCH * (size_t)stride_);
-  bj_.resize(stride_);
-
-  hx0_.resize(4 * (size_t)ntotal_);
-  for (int g = 0; g < ntotal_; ++g) {
-    const double *r = &recvbuf_[HREC * (size_t)g];
-    double *r0 = &hx0_[4 * (size_t)g];
-    r0[0] = r[0], r0[1] = r[1], r0[2] = r[2], r0[3] = r[7];
-  }
-  hbuilt_ = update->ntimestep;
+  if (h) MR::rotate_torques(h, nlocal, &acc_[0]);
 }
 
 // Owned atom i and gathered atom g are partners for this pair style: the type
 // pair is ours (pair_coeff, under hybrid) and neigh_modify exclude keeps it, as
 // in the neighbor lists LIGGGHTS builds for the ghost path.
-bool PairMRDipole::interacts(int i, int g) const
+bool PairMRDipole::interacts(const void *self, int i, const MR::HaloRecord &g)
 {
-  const double *r = &recvbuf_[HREC * (size_t)g];
-  const int it = atom->type[i], jt = (int)r[8];
-  if (!setflag[it < jt ? it : jt][it < jt ? jt : it]) return false;
-  return !MR::excluded_pair(neighbor, it, jt, atom->mask[i], (int)r[9],
-                            atom->molecule ? atom->molecule[i] : -1, (int)r[10]);
-}
-
-// Positions, radii and moments of the halo entries from this step's gathering,
-// packed like pack_atoms packs atoms (h: also m.h).
-void PairMRDipole::update_halo(const double *h)
-{
-  const int nh = (int)hg_.size();
-  xs_.resize(4 * (size_t)nh + 4);
-  ms_.resize(4 * (size_t)nh + 4);
-  mh_.resize(nh + 1);
-  for (int e = 0; e < nh; ++e) {
-    const double *r = &recvbuf_[HREC * (size_t)hg_[e]], *s = &hshift_[3 * (size_t)e];
-    double *xe = &xs_[4 * e], *me = &ms_[4 * e];
-    xe[0] = r[0] + s[0], xe[1] = r[1] + s[1], xe[2] = r[2] + s[2], xe[3] = r[3];
-    me[0] = r[4], me[1] = r[5], me[2] = r[6], me[3] = 1.0;
-    if (h) mh_[e] = r[4] * h[0] + r[5] * h[1] + r[6] * h[2];
-  }
-}
-
-// evaluate() with the own halo: rows 0..nlocal-1 of acc_ are the owned atoms,
-// row nlocal takes the shares of other ranks' atoms (dropped).
-void PairMRDipole::evaluate_halo(const double *h)
-{
-  gather_all();
-  if (halo_list_valid()) update_halo(h);
-  else build_halo_list(h);
-  double **x = atom->x;
-  double **mom = fix_moment_->array_atom;
-  const double *radius = atom->radius;
-  for (int i = 0; i < atom->nlocal; ++i) {
-    if (gidx_[i] < 0) continue;  // no moment
-    const double xi[4] = {x[i][0], x[i][1], x[i][2], radius[i]};
-    const int *jl = hlist_.data() + hfirst_[i];
-    const int jn = hfirst_[i + 1] - hfirst_[i];
-    const double mhi = h ? mom[i][0] * h[0] + mom[i][1] * h[1] + mom[i][2] * h[2] : 0.0;
-    const int n = h ? gather<true, true>(xi, jl, jn) : gather<false, true>(xi, jl, jn);
-    if (n) add_batch(i, n, mom[i], mhi, h, 0);
-  }
-  if (h) rotate_torques(h, atom->nlocal);
+  const PairMRDipole *p = static_cast<const PairMRDipole *>(self);
+  const int it = p->atom->type[i], jt = g.type;
+  if (!p->setflag[it < jt ? it : jt][it < jt ? jt : it]) return false;
+  return !MR::excluded_pair(p->neighbor, it, jt, p->atom->mask[i], g.mask,
+                            p->atom->molecule ? p->atom->molecule[i] : -1, g.molecule);
 }
 
 // m x mu0 H_ext of each fix's atoms; zero in mode external, where m is along H_ext.
@@ -736,16 +407,14 @@ void PairMRDipole::add_external_torque()
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (size_t k = 0; k < fix_magnetize_.size(); ++k) {
-    const double *H = fix_magnetize_[k]->applied_field();
+    const double *H = fix_magnetize_[k]->state().H;
     const double B[3] = {MR::MU0 * H[0], MR::MU0 * H[1], MR::MU0 * H[2]};
-    const int bit = fix_magnetize_[k]->groupbit;
+    const int bit = fix_magnetize_[k]->state().groupbit;
     for (int i = 0; i < nlocal; ++i) {
       if (!(mask[i] & bit)) continue;
       double t[3];
       MR::cross3(mom[i], B, t);
-      torque[i][0] += t[0];
-      torque[i][1] += t[1];
-      torque[i][2] += t[2];
+      torque[i][0] += t[0], torque[i][1] += t[1], torque[i][2] += t[2];
     }
   }
 }
@@ -775,24 +444,10 @@ void PairMRDipole::read_restart(FILE *fp, const int major, const int minor)
 
 void PairMRDipole::write_restart_settings(FILE *fp)
 {
-  const int t = torque_ ? 1 : 0;
-  fwrite(&cutoff_factor_, sizeof(double), 1, fp);
-  fwrite(&t, sizeof(int), 1, fp);
-  fwrite(&every_, sizeof(int), 1, fp);
-  fwrite(&halo_mode_, sizeof(int), 1, fp);
+  set_.write(fp);
 }
 
 void PairMRDipole::read_restart_settings(FILE *fp, const int, const int)
 {
-  int t = 1;
-  if (comm->me == 0) {
-    if (fread(&cutoff_factor_, sizeof(double), 1, fp) != 1 || fread(&t, sizeof(int), 1, fp) != 1 ||
-        fread(&every_, sizeof(int), 1, fp) != 1 || fread(&halo_mode_, sizeof(int), 1, fp) != 1)
-      error->one(FLERR, "Pair mr/dipole: truncated restart file");
-  }
-  MPI_Bcast(&cutoff_factor_, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&t, 1, MPI_INT, 0, world);
-  MPI_Bcast(&every_, 1, MPI_INT, 0, world);
-  MPI_Bcast(&halo_mode_, 1, MPI_INT, 0, world);
-  torque_ = t != 0;
+  set_.read(lmp, STYLE, fp);
 }

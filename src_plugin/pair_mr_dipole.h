@@ -15,6 +15,10 @@ PairStyle(mr/dipole,PairMRDipole)
 #include "lmptype.h"
 #include "pair.h"
 
+#include "mr_dipole_batch.h"
+#include "mr_dipole_settings.h"
+#include "mr_halo.h"
+
 namespace LAMMPS_NS {
 
 class PairMRDipole : public Pair {
@@ -33,8 +37,7 @@ class PairMRDipole : public Pair {
   int pack_reverse_comm(int, int, double *);
   void unpack_reverse_comm(int, int *, double *);
 
-  double cutoff_factor() const { return cutoff_factor_; }
-  bool torque_on() const { return torque_; }
+  double cutoff_factor() const { return set_.cutoff_factor; }
   // largest pair cutoff, cutoff_factor * (largest radius); 0 before init
   double max_cutoff() const;
   // This run the pair finds its partners itself (`halo`): LIGGGHTS' ghost shell
@@ -42,11 +45,7 @@ class PairMRDipole : public Pair {
   bool own_halo() const { return halo_; }
 
  private:
-  double cutoff_factor_;
-  bool torque_;
-  int every_;                    // full evaluation every this many steps
-  enum { HALO_AUTO, HALO_YES, HALO_NO };
-  int halo_mode_;                // keyword halo
+  MR::DipoleSettings set_;       // pair_style keywords
   bool halo_;                    // this run: own halo (see own_halo)
   bigint last_eval_;             // step of the last full evaluation
   std::vector<double> acc_;      // this evaluation's force and torque per atom
@@ -56,47 +55,29 @@ class PairMRDipole : public Pair {
   class FixPropertyAtom *fix_moment_;
   std::vector<class FixMRMagnetize *> fix_magnetize_;
 
-  // inner-loop work space: packed atoms, one batch of partners (columns)
-  // batch columns: gathered partner data, then the kernel's results
-  enum { C_DX, C_DY, C_DZ, C_SIG, C_MX, C_MY, C_MZ, C_FX, C_FY, C_FZ, C_TIX, C_TIY, C_TIZ,
-         C_TJX, C_TJY, C_TJZ, C_U, NBATCH };
-  std::vector<double> xs_, ms_, mh_, batch_;
-  std::vector<int> bj_;
-  int stride_;
+  // inner loop: packed atoms (x y z R; m flag; m.h) and one atom's partners
+  std::vector<double> xs_, ms_, mh_;
+  MR::DipoleBatch batch_;
   bool own_newton_;  // newton off: our list is newton on, ghosts reverse-communicated
   bool aligned_;     // at the last evaluation all moments lay along their fields' direction
   bool comm_eatom_, comm_vatom_;  // per-atom energy/virial tallied (and communicated) now
-  double *col(int c) { return &batch_[(size_t)c * stride_]; }
 
-  // own halo: the gathered magnetic atoms of all ranks (HREC doubles each: x y z
-  // R m tag type mask molecule) and their periodic images within reach of this
-  // rank's atoms (entries: gathered index, shift, accumulator row), with each
-  // owned atom's partner entries (CSR) and the gathered positions and tags at
-  // the list's build
-  enum { HREC = 11 };
-  std::vector<double> sendbuf_, recvbuf_, hshift_, hx0_;
-  std::vector<int> counts_, displs_, sent_local_, gidx_;  // gidx_: owned atom -> gathered index
-  std::vector<int> hg_, hrow_, hfirst_, hlist_;
-  int ntotal_;
+  MR::Halo halo_list_;           // own halo (keyword halo)
+  std::vector<MR::HaloRecord> hsend_;
+  std::vector<int> hlocal_;
   bigint hbuilt_;  // step the halo list was built, -1: none
 
   void allocate();
   void set_type_radii();
   void check_radii();
+  void check_cutoff_bound();
   void add_external_torque();
-  bool aligned_direction(double *h) const;
   bool evaluation_due() const;
   void pack_atoms(const double *h);
-  template <bool ALIGNED, bool MAPPED> int gather(const double *xi4, const int *jlist, int jnum);
   void evaluate(const double *h);
-  void gather_all();
-  bool halo_list_valid() const;
-  void build_halo_list(const double *h);
-  bool interacts(int i, int g) const;
-  void update_halo(const double *h);
   void evaluate_halo(const double *h);
+  static bool interacts(const void *self, int i, const MR::HaloRecord &g);
   void add_batch(int i, int n, const double *mi, double mhi, const double *h, int newton);
-  void rotate_torques(const double *h, int nrows);
 };
 
 }  // namespace LAMMPS_NS

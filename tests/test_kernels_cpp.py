@@ -1,6 +1,8 @@
-"""Runs the GoogleTest unit tests of the physics kernels (tests/cpp/test_kernels.cpp):
-the M(H) curves and demag solve, the two-dipole force/field/energy and the Faxen
-drag with its exponential update. CMake builds them as `mr_kernel_tests` next to
+"""Runs the GoogleTest unit tests of the physics kernels: tests/cpp/test_kernels.cpp
+(`mr_kernel_tests`: the M(H) curves and demag solve, the two-dipole force/field/energy,
+the Faxen drag with its exponential update) and tests/cpp/test_solvers.cpp +
+test_halo.cpp (`mr_solver_tests`: the local-field sum, the least-squares solve and
+Anderson mixing, the own halo's geometry rules). CMake builds them next to
 `liggghts-mr` (option MR_BUILD_TESTS, on by default)."""
 import subprocess
 from pathlib import Path
@@ -9,15 +11,17 @@ import pytest
 
 import mrharness as conftest
 
-KERNEL_TESTS = Path(conftest.BINARY).parent / "mr_kernel_tests"
+BUILD = Path(conftest.BINARY).parent
 
 
-def test_kernel_unit_tests():
-    if not KERNEL_TESTS.exists():
-        pytest.fail(f"{KERNEL_TESTS} not built: configure with -DMR_BUILD_TESTS=ON "
+@pytest.mark.parametrize("name", ["mr_kernel_tests", "mr_solver_tests"])
+def test_kernel_unit_tests(name):
+    exe = BUILD / name
+    if not exe.exists():
+        pytest.fail(f"{exe} not built: configure with -DMR_BUILD_TESTS=ON "
                     "(needs GoogleTest, Debian package googletest) and build")
-    proc = subprocess.run([str(KERNEL_TESTS), "--gtest_brief=1", "--gtest_color=no"],
+    proc = subprocess.run([str(exe), "--gtest_brief=1", "--gtest_color=no"],
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, f"mr_kernel_tests failed ({proc.returncode}):\n{out[-20000:]}"
+    assert proc.returncode == 0, f"{name} failed ({proc.returncode}):\n{out[-20000:]}"
     assert "PASSED" in out, out[-5000:]

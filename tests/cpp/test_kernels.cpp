@@ -20,7 +20,7 @@
 
 namespace {
 
-const double PI = 3.14159265358979323846;
+using MR::PI;  // the constants come from mr_constants.h only
 const double EPS = std::numeric_limits<double>::epsilon();
 
 // ---- the paper's constants (MODEL.md section 5), typed in again here -------
@@ -106,7 +106,7 @@ TEST(Curve, PapersFieldGivesNearSaturation)
 {
   const MR::ThreeDomainCurve c;
   // mu0 H = 0.01 T -> H = 7958 A/m; MODEL.md: M = 0.998 Ms.
-  const double H = 0.01 / (4e-7 * PI);
+  const double H = 0.01 / MR::MU0;
   EXPECT_NEAR(H, 7958.0, 0.5);
   EXPECT_NEAR(c.M(H) / MS, 0.998, 0.001);
 }
@@ -309,7 +309,7 @@ TEST(Demag, ZeroField)
 // ============================================================================
 
 typedef long double LD;
-const LD K = 1.0e-7L;  // mu0 / (4 pi)
+const LD K = MR::MU0_OVER_4PI;  // mu0 / (4 pi)
 
 struct Ref {
   LD F[3], Bi[3], Bj[3], U;
@@ -455,7 +455,8 @@ TEST(Dipole, TextbookCases)
   const double del[3] = {0, 0, 4e-6}, mz[3] = {0, 0, 4.26e-11};
   MR::DipolePairResult out;
   MR::dipole_pair(del, 16e-12, mz, mz, 4e-6, out);
-  EXPECT_LT(rel(-out.F[2], 3 * 4e-7 * PI * 4.26e-11 * 4.26e-11 / (2 * PI * std::pow(4e-6, 4))), 1e-12);
+  EXPECT_LT(rel(-out.F[2], 3 * MR::MU0 * 4.26e-11 * 4.26e-11 / (2 * PI * std::pow(4e-6, 4))),
+            1e-12);
   EXPECT_NEAR(-out.F[2], 4.2e-6, 0.1e-6);  // MODEL.md's rounded 4.2e-6 N (it is 4.25e-6)
 }
 
@@ -555,8 +556,8 @@ TEST(Dipole, FieldEqualsMu0TimesH)
     MR::add_dipole_H(mdel, c.rsq, c.mi, 0.0, Hj);  // field of i at j
     double Bi[3], Bj[3];
     for (int k = 0; k < 3; ++k) {
-      Bi[k] = 4e-7 * PI * (Hi[k] - (k == 0 ? 1.5 : k == 1 ? -2.0 : 0.25));
-      Bj[k] = 4e-7 * PI * Hj[k];
+      Bi[k] = MR::MU0 * (Hi[k] - (k == 0 ? 1.5 : k == 1 ? -2.0 : 0.25));
+      Bj[k] = MR::MU0 * Hj[k];
     }
     EXPECT_LT(vec_rel(Bi, p.Bi), 1e-12);
     EXPECT_LT(vec_rel(Bj, p.Bj), 1e-14);
