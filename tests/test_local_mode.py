@@ -184,7 +184,7 @@ def test_every_k_solves_on_multiples_of_k_and_on_field_changes(binary, tmp_path)
     pos, rad = _box28()
     write_data(tmp_path / "atoms.data", BOX28, pos, rad)
     script = _script("p f f", (2000.0, 0.0, "v_hz"),
-                     "model linear 1.0 tolerance 1e-12 max_iter 200 relax 0.7 every 7",
+                     "model linear 1.0 tolerance 1e-12 max_iter 200 relax 0.7 solve_every 7",
                      before="variable hz equal 7958.0-1000.0*(step>=10)\n",
                      moving="fix nve all nve/sphere\ntimestep 2e-10\nthermo 1\n", run="run 30")
     run = run_lmp(script, tmp_path)

@@ -100,8 +100,8 @@ CASES = [("external", "", 1, 1), ("external", "", 2, 2), ("external", "", 2, 1),
          ("local", "model linear 2.0 demag sphere tolerance 1e-10", 1, 1),
          ("local", "model linear 2.0 demag sphere tolerance 1e-10", 2, 1),
          # solved every 7 steps: the restart (like the second `run`) falls between solves
-         ("local", "model linear 2.0 demag sphere tolerance 1e-10 every 7", 1, 1),
-         ("local", "model linear 2.0 demag sphere tolerance 1e-10 every 7", 2, 1)]
+         ("local", "model linear 2.0 demag sphere tolerance 1e-10 solve_every 7", 1, 1),
+         ("local", "model linear 2.0 demag sphere tolerance 1e-10 solve_every 7", 2, 1)]
 
 
 @pytest.mark.parametrize("mode,model,np1,np2", CASES)
