@@ -1,0 +1,148 @@
+"""mrpost.psd: size distributions with exact answers (hand-built radii) and lognormal closed
+forms (Hatch-Choate) within their sampling errors."""
+import math
+
+import numpy as np
+import pytest
+
+from mrpost.io import Frame
+from mrpost.psd import (chain_membership, class_edges, class_stats, classify, frame_psd,
+                        histogram, lognormal_fit, size_summary, weighted_percentile)
+
+# 50 of 1 um, 30 of 2 um, 20 of 3 um
+R3 = np.repeat([1e-6, 2e-6, 3e-6], [50, 30, 20])
+
+
+def test_discrete_percentiles_and_means():
+    s = size_summary(R3, volume=1e-12)
+    assert s["n"] == 100 and s["r_min"] == 1e-6 and s["r_max"] == 3e-6
+    # number: 50 % have d = 2 um, 80 % d <= 4 um
+    assert (s["d10"], s["d50"], s["d90"]) == (2e-6, 2e-6, 6e-6)
+    # volume weights 50 : 240 : 540 (in um^3 of d): cumulative 0.060, 0.349, 1
+    assert (s["dv10"], s["dv50"], s["dv90"]) == (4e-6, 6e-6, 6e-6)
+    d = 2 * R3
+    assert s["d_mean"] == pytest.approx(d.mean(), rel=1e-15)
+    assert s["d32"] == pytest.approx((50 * 8 + 30 * 64 + 20 * 216) / (50 * 4 + 30 * 16 + 20 * 36)
+                                     * 1e-6, rel=1e-14)
+    assert s["d43"] == pytest.approx((50 * 16 + 30 * 256 + 20 * 1296)
+                                     / (50 * 8 + 30 * 64 + 20 * 216) * 1e-6, rel=1e-14)
+    assert s["phi"] == pytest.approx(4 / 3 * math.pi * np.sum(R3 ** 3) / 1e-12, rel=1e-14)
+
+
+def test_weighted_percentile_is_the_inverse_cdf():
+    x = np.random.default_rng(1).random(101)
+    q = np.array([0.0, 0.1, 0.37, 0.5, 0.99, 1.0])
+    assert np.array_equal(weighted_percentile(x, q), np.percentile(x, 100 * q,
+                                                                   method="inverted_cdf"))
+    # integer weights = repeated values
+    w = np.arange(1, 102)
+    assert np.array_equal(weighted_percentile(x, q, w),
+                          np.percentile(np.repeat(x, w), 100 * q, method="inverted_cdf"))
+
+
+def test_lognormal_closed_forms():
+    """N = 4e5 draws of ln r ~ N(ln r_g, s): fit, d50, volume median and d43 within 5
+    standard errors of their closed forms."""
+    rg, gsd = 1.5e-6, 1.6
+    s = math.log(gsd)
+    n = 400_000
+    r = rg * np.exp(s * np.random.default_rng(7).standard_normal(n))
+    fit = lognormal_fit(r)
+    assert abs(fit["median"] - rg) < 5 * fit["se_median"]
+    assert abs(fit["gsd"] - gsd) < 5 * fit["se_gsd"]
+    assert fit["se_median"] == pytest.approx(rg * s / math.sqrt(n), rel=1e-2)
+    out = size_summary(r)
+    dg = 2 * rg
+    se50 = 1.2533 * dg * s / math.sqrt(n)                 # sample median of a normal
+    assert abs(out["d50"] - dg) < 5 * se50
+    assert abs(out["d10"] / dg - math.exp(-1.2815516 * s)) < 5e-3
+    # volume-weighted: ln d ~ N(ln d_g + 3 s^2, s), fewer effective samples: 2 % tolerance
+    assert out["dv50"] == pytest.approx(dg * math.exp(3 * s * s), rel=2e-2)
+    assert out["d_mean"] == pytest.approx(dg * math.exp(0.5 * s * s), rel=5e-3)
+    assert out["d32"] == pytest.approx(dg * math.exp(2.5 * s * s), rel=2e-2)
+    assert out["d43"] == pytest.approx(dg * math.exp(3.5 * s * s), rel=3e-2)
+    assert out["fit_median_d"] == 2 * fit["median"] and out["fit_gsd"] == fit["gsd"]
+
+
+def test_lognormal_fit_is_the_maximum_likelihood_one():
+    """ln r = ln r_g -+ 1: the MLE sigma is the population one (1), not sqrt(2)."""
+    fit = lognormal_fit(2e-6 * np.exp([-1.0, 1.0]))
+    assert fit["median"] == pytest.approx(2e-6, rel=1e-15)
+    assert fit["gsd"] == pytest.approx(math.e, rel=1e-15) and fit["n"] == 2
+
+
+def test_histogram_number_and_volume():
+    e, f = histogram(R3, bins=[0.5e-6, 1.5e-6, 2.5e-6, 3.5e-6])
+    assert np.allclose(f, [0.5, 0.3, 0.2], rtol=0, atol=1e-15)
+    e, f = histogram(R3, bins=[0.5e-6, 1.5e-6, 2.5e-6, 3.5e-6], weights="volume")
+    assert np.allclose(f, np.array([50, 240, 540]) / 830, rtol=1e-14)
+    e, f = histogram(R3, bins=10)
+    assert len(e) == 11 and e[0] == 1e-6 and e[-1] == pytest.approx(3e-6, rel=1e-15)
+    assert f.sum() == pytest.approx(1.0, rel=1e-15)
+
+
+def test_classes_and_per_class_statistics():
+    edges = [0.5e-6, 1.5e-6, 2.5e-6, 3e-6]
+    k = classify(R3, edges)
+    assert np.array_equal(np.bincount(k), [50, 30, 20])          # 3 um in the closed last class
+    M = 1.2e6
+    V = 4 / 3 * math.pi * R3 ** 3
+    mom = np.column_stack([np.zeros(100), np.zeros(100), M * V])
+    inchain = np.zeros(100, bool)
+    inchain[:10] = True            # 10 of the 1 um
+    inchain[50:80] = True          # all of the 2 um
+    rows = class_stats(R3, edges, moment=mom, chain=inchain)
+    assert [r["n"] for r in rows] == [50, 30, 20]
+    assert [r["number_fraction"] for r in rows] == [0.5, 0.3, 0.2]
+    assert rows[2]["volume_fraction"] == pytest.approx(540 / 830, rel=1e-14)
+    for r, R in zip(rows, (1e-6, 2e-6, 3e-6)):
+        assert r["magnetization_mean"] == pytest.approx(M, rel=1e-14)
+        assert r["moment_mean"] == pytest.approx(M * 4 / 3 * math.pi * R ** 3, rel=1e-14)
+    assert [r["frac_in_chains"] for r in rows] == [0.2, 1.0, 0.0]
+    # cluster ids: clusters {0..9} (10), {50..79} (30); the rest singletons
+    ids = np.arange(100)
+    ids[:10] = 1000
+    ids[50:80] = 2000
+    rows = class_stats(R3, edges, chain=ids)
+    assert [r["frac_in_chains"] for r in rows] == [0.2, 1.0, 0.0]
+    assert rows[0]["mean_cluster_size"] == pytest.approx((10 * 10 + 40) / 50)
+    assert rows[1]["mean_cluster_size"] == 30.0
+    assert np.array_equal(chain_membership(ids), inchain)
+    # default classes: equal numbers
+    r = np.linspace(1e-6, 3e-6, 400)
+    assert [x["n"] for x in class_stats(r, n_classes=4)] == [100] * 4
+    assert len(class_edges(r, 4)) == 5
+
+
+def test_frame_psd():
+    n = 100
+    rng = np.random.default_rng(3)
+    pos = rng.random((n + 4, 3)) * [40e-6, 10e-6, 30e-6]
+    typ = np.r_[np.ones(n), [2, 2, 3, 3]]
+    rad = np.r_[R3, [2.5e-6] * 4]
+    V = 4 / 3 * math.pi * rad ** 3
+    cols = ["id", "type", "x", "y", "z", "radius", "f_mag[1]", "f_mag[2]", "f_mag[3]"]
+    vals = [np.arange(1, n + 5), typ, pos[:, 0], pos[:, 1], pos[:, 2], rad,
+            np.zeros(n + 4), np.zeros(n + 4), 1e6 * V]
+    fr = Frame(5, n + 4, np.array([[0, 40e-6], [0, 10e-6], [0, 30e-6]]), ("pp", "ff", "ff"),
+               cols, dict(zip(cols, [np.asarray(v, float) for v in vals])))
+    out = frame_psd(fr, edges=[0.5e-6, 1.5e-6, 2.5e-6, 3e-6], volume=40e-6 * 10e-6 * 30e-6)
+    assert out["timestep"] == 5 and out["summary"]["n"] == 100
+    assert out["summary"] == size_summary(R3, 40e-6 * 10e-6 * 30e-6)
+    assert [r["n"] for r in out["classes"]] == [50, 30, 20]
+    assert all(r["magnetization_mean"] == pytest.approx(1e6, rel=1e-14) for r in out["classes"])
+    assert "frac_in_chains" not in out["classes"][0]
+    # chains from contacts: a touching pair of 1 um spheres is the only cluster
+    pos[0] = [5e-6, 5e-6, 15e-6]
+    pos[1] = [7e-6, 5e-6, 15e-6]
+    far = np.arange(2, n)
+    pos[far] = np.column_stack([(far % 10) * 4e-6, np.full(n - 2, 5e-6), 30e-6 + far * 7e-6])
+    fr.data["x"], fr.data["y"], fr.data["z"] = pos[:, 0], pos[:, 1], pos[:, 2]
+    out = frame_psd(fr, edges=[0.5e-6, 1.5e-6, 2.5e-6, 3e-6], chain=True)
+    assert [r["frac_in_chains"] for r in out["classes"]] == [2 / 50, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("bad", [[], [1e-6, -1e-6], [np.nan]])
+def test_bad_radii_rejected(bad):
+    with pytest.raises(ValueError):
+        size_summary(bad)
