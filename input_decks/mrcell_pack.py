@@ -30,13 +30,17 @@ Radius distributions (the particle count follows from phi):
 The polydisperse particles are placed largest first (each in turn gets new random
 positions until it fits), which reaches higher fractions than random order.
 
-Method: exactly sequential RSA, evaluated in batches: a batch of candidate
-positions is checked against the placed particles (scipy cKDTree, periodic), and
-the survivors against the earlier accepted candidates of the same batch, in
-order.  For mono the candidates are the stream of Python's random.Random(seed)
-(Mersenne Twister, three draws x, y, z per attempt, continued in numpy), so the
-placement is the one of the one-at-a-time RSA this script used before, bit for
-bit, while 10^5 particles take seconds instead of minutes.
+Method (--method rsa): exactly sequential RSA, evaluated in batches: a batch of
+candidate positions is checked against the placed particles (a grid of cells lying
+wholly inside some particle's exclusion sphere rejects most late candidates by one
+look-up; scipy cKDTree, periodic, for the rest), and the survivors against the
+earlier accepted candidates of the same batch, in order.  For mono the candidates
+are the stream of Python's random.Random(seed) (Mersenne Twister, three draws x, y,
+z per attempt, continued in numpy), so the placement is the one of the
+one-at-a-time RSA this script used before, bit for bit, in a fraction of the time.
+--method fast: RSA while a batch places >= 5 % of its candidates, then the rest
+where they overlap least, and the overlaps pushed apart (near the RSA limit, ~0.3
+in this film, RSA would take ever longer).  auto: rsa for mono, fast otherwise.
 
 Output (--out, included by the decks), two formats:
   create_atoms  one `create_atoms TYPE single x y z units box` line per particle
@@ -54,7 +58,7 @@ Exit status 2 with a message if the packing cannot be reached or an input is bad
 Usage: mrcell_pack.py --Lx 125e-6 --Ly 25e-6 --Lz 69.6e-6 --phi 0.28 --seed 1
                       [--Rp 2e-6] [--Rw 2.5e-6] [--ybound walls|periodic]
                       [--psd mono|lognormal|file] [--median R] [--gsd S]
-                      [--rmin R] [--rmax R] [--psd-file FILE]
+                      [--rmin R] [--rmax R] [--psd-file FILE] [--method auto|rsa|fast]
                       [--format auto|create_atoms|data] [--id0 N] [--rho 7500]
                       [--type 1] [--gap 1e-3] [--out packing.in]
 Needs numpy and scipy.
@@ -88,7 +92,7 @@ class Film:
     `place(X, r)` decides candidates in order as one-at-a-time RSA would: a candidate is
     accepted if it overlaps no placed particle and no earlier accepted candidate."""
 
-    def __init__(self, Lx, Ly, Lz, Rw, ybound, gap, rmax):
+    def __init__(self, Lx, Ly, Lz, Rw, ybound, gap, rmax, rmin=None):
         if ybound not in ("walls", "periodic"):
             raise ValueError(f"ybound must be walls or periodic, got {ybound!r}")
         self.Lx, self.Ly, self.Lz, self.Rw, self.gap = Lx, Ly, Lz, Rw, gap
@@ -98,6 +102,59 @@ class Film:
         self.box = np.array([Lx, Ly if self.yper else pad, pad])
         self.P = np.empty((0, 3))
         self.R = np.empty(0)
+        # "dead" cells: boxes lying wholly within (r_j + rmin)(1 + gap)(1 - 1e-9) of a placed
+        # particle j, so any candidate there overlaps it; late in RSA most candidates
+        # fall there, and a look-up replaces their tree query (the decisions are unchanged)
+        self.rmin = rmax if rmin is None else rmin
+        h = 2.0 * self.rmin * (1.0 + gap) / 6.0
+        h = max(h, (Lx * Ly * Lz / 1e8) ** (1.0 / 3.0))    # at most ~1e8 cells (bytes)
+        self.nc = np.array([max(1, math.ceil(L / h)) for L in (Lx, Ly, Lz)])
+        self.hc = np.array([Lx, Ly, Lz]) / self.nc
+        self.dead = np.zeros(self.nc, bool) if self.hc.max() < self.rmin else None
+        self._stencils = {}
+
+    def _cells(self, X):
+        c = np.floor(X / self.hc).astype(np.int64)
+        return np.clip(c, 0, self.nc - 1)
+
+    def _stencil(self, rho):
+        """Cell offsets o such that every point of cell c + o lies within rho of every
+        point of cell c."""
+        if rho not in self._stencils:
+            m = int(np.ceil(rho / self.hc.min()))
+            o = np.stack(np.meshgrid(*[np.arange(-m, m + 1)] * 3, indexing="ij"), -1)
+            o = o.reshape(-1, 3)
+            far = (((np.abs(o) + 1) * self.hc) ** 2).sum(1)
+            self._stencils[rho] = o[far < rho * rho]
+        return self._stencils[rho]
+
+    def _mark(self, X, r):
+        if self.dead is None or not len(X):
+            return
+        rho = float((r.min() + self.rmin) * (1.0 + self.gap) * (1.0 - 1e-9))
+        o = self._stencil(rho).astype(np.int32)
+        if not len(o):
+            return
+        nx, ny, nz = (int(v) for v in self.nc)
+        flat = self.dead.reshape(-1)
+        for k in range(0, len(X), 2048):
+            c = self._cells(X[k:k + 2048]).astype(np.int32)
+            cx = (c[:, 0, None] + o[None, :, 0]) % nx
+            cy = c[:, 1, None] + o[None, :, 1]
+            cz = c[:, 2, None] + o[None, :, 2]
+            if self.yper:
+                cy %= ny
+                keep = (cz >= 0) & (cz < nz)
+            else:
+                keep = (cy >= 0) & (cy < ny) & (cz >= 0) & (cz < nz)
+            idx = (cx.astype(np.int64) * ny + cy) * nz + cz
+            flat[idx[keep]] = True
+
+    def in_dead(self, X):
+        if self.dead is None:
+            return np.zeros(len(X), bool)
+        c = self._cells(X)
+        return self.dead[c[:, 0], c[:, 1], c[:, 2]]
 
     def ranges(self, r):
         """(ylo, yhi, zlo, zhi) of the centres of particles of radius r (arrays)."""
@@ -141,12 +198,25 @@ class Film:
         of one particle, of which at most the first fitting one is accepted.  Returns
         the indices of the accepted ones into X (increasing)."""
         B = len(X)
-        ok = np.ones(B, bool)
+        ok = ~self.in_dead(X)
         if len(self.P):
+            q = np.nonzero(ok)[0]
             rq = (r.max() + self.R.max()) * (1.0 + self.gap) * SLACK
-            i, j = self.near(self._tree(self.P), self._wrap(X), rq)
-            bad = self.overlap(X[i], r[i], self.P[j], self.R[j])
-            ok[i[bad]] = False
+            tree = self._tree(self.P)
+            if r.min() == r.max() == self.R.min() == self.R.max():
+                # equal spheres: the nearest decides, unless it is within SLACK of contact
+                # and clear of it (then every placed sphere within rq is checked)
+                _, j = tree.query(self._wrap(X[q]), k=1, distance_upper_bound=rq)
+                hit = j < tree.n
+                i, j = q[hit], j[hit]
+                bad = self.overlap(X[i], r[i], self.P[j], self.R[j])
+                ok[i[bad]] = False
+                q = i[~bad]
+            if len(q):
+                i, j = self.near(tree, self._wrap(X[q]), rq)
+                i = q[i]
+                bad = self.overlap(X[i], r[i], self.P[j], self.R[j])
+                ok[i[bad]] = False
         S = np.nonzero(ok)[0]
         pr = self._tree(X[S]).query_pairs(2.0 * r[S].max() * (1.0 + self.gap) * SLACK,
                                           output_type="ndarray") if len(S) > 1 else \
@@ -175,6 +245,7 @@ class Film:
     def commit(self, X, r):
         self.P = np.vstack([self.P, X])
         self.R = np.concatenate([self.R, r])
+        self._mark(X, r)
 
     def near(self, tree, W, rq):
         """(i, j): the tree's points j within rq of the (wrapped) query points W[i]
@@ -200,6 +271,7 @@ class Film:
         ranges.  Only particles of overlapping pairs move, so only they can be in a new
         overlap.  Returns the number of sweeps."""
         P, R = self.P, self.R
+        self.dead = None                     # the particles move: no more dead cells
         ylo, yhi, zlo, zhi = self.ranges(R)
         rmax = R.max()
         for it in range(maxit):
@@ -392,7 +464,7 @@ def pack_radii(Lx, Ly, Lz, radii, seed, Rw=2.5e-6, ybound="walls", gap=1e-3,
     radii = np.sort(np.asarray(radii, float))[::-1]
     n = len(radii)
     rmax = radii.max() if n else 0.0
-    film = Film(Lx, Ly, Lz, Rw, ybound, gap, rmax)
+    film = Film(Lx, Ly, Lz, Rw, ybound, gap, rmax, radii.min() if n else None)
     if n == 0:
         return film.P, film.R
     _check_fits(Lx, Ly, Lz, Rw, rmax, ybound, gap)
