@@ -223,3 +223,20 @@ def test_deck_data_format_runs_like_create_atoms(binary, tmp_path):
     assert "read_data" in (tmp_path / "b" / "packing.in").read_text()
     for f in ("dump.mr", "stress.txt"):
         assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes(), f
+
+
+def test_deck_rejects_unknown_psd_and_foreign_packing(binary, tmp_path):
+    v = dict(mrdir=str(DECKS), Lx="25e-6", Ly="10e-6", Lz="20e-6", phi="0.1", V="0",
+             field="off", t_run="0")
+    deck = (DECKS / "in.shear_cell").read_text()
+    r = run_lmp(deck, tmp_path / "a", variables=dict(v, psd="gamma"), check=False)
+    assert "check: -var psd = gamma" in r.output and "Label wasn't found" in r.output
+    # a data-format packing written for another number of atoms before it (--id0 7)
+    (tmp_path / "b").mkdir()
+    subprocess.run(PACKER + "--Lx 25e-6 --Ly 10e-6 --Lz 20e-6 --phi 0.1 --seed 1 --psd lognormal "
+                   "--gsd 1.2 --id0 7 --out mine.in".split(), cwd=tmp_path / "b", check=True,
+                   capture_output=True)
+    r = run_lmp(deck, tmp_path / "b", variables=dict(v, psd="lognormal", generate="no",
+                                                      packing="mine.in"), check=False)
+    assert "mine.in was written for 7 atoms before the particles" in r.output
+    assert "built:" not in r.output
