@@ -240,3 +240,25 @@ def test_deck_rejects_unknown_psd_and_foreign_packing(binary, tmp_path):
                                                       packing="mine.in"), check=False)
     assert "mine.in was written for 7 atoms before the particles" in r.output
     assert "built:" not in r.output
+
+
+def test_deck_polydisperse_serial_and_two_ranks_agree(binary, tmp_path):
+    """read_data add on 2 ranks gives the same MR atoms (same IDs; the wall spheres' IDs
+    follow the ranks' lattice order); 300 steps, field on, agree to round-off."""
+    v = dict(mrdir=str(DECKS), Lx="50e-6", Ly="25e-6", Lz="30e-6", phi="0.2", seed="2",
+             V="0.2", field="on", t_run="6e-8", nout="100", ndump="300", psd="lognormal",
+             psd_gsd="1.5", psd_rmin="1e-6", psd_rmax="3e-6")
+    deck = (DECKS / "in.shear_cell").read_text()
+    out = []
+    for np_ in (1, 2):
+        run_lmp(deck, tmp_path / f"np{np_}", np_=np_, variables=v)
+        out.append(read_dump(tmp_path / f"np{np_}" / "dump.mr")[-1][1])
+    a, b = ({k: v[d["type"] == 1] for k, v in d.items() if np.shape(v) == d["type"].shape}
+            for d in out)
+    assert np.array_equal(a["id"], b["id"]) and np.array_equal(a["radius"], b["radius"])
+    assert len(a["id"]) > 100
+    for c in ("x", "y", "z"):
+        assert np.max(np.abs(a[c] - b[c])) <= 2e-10, c     # the dump: 6 digits of ~1e-5 m
+    va = np.column_stack([a["vx"], a["vy"], a["vz"]])
+    vb = np.column_stack([b["vx"], b["vy"], b["vz"]])
+    assert np.max(np.abs(va - vb)) <= 1e-5 * np.max(np.abs(va))
