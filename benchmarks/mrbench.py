@@ -1,6 +1,6 @@
 """Shared pieces of the liggghts-mr benchmarks.
 
-- `make_config`: the 28 % suspension of the paper (MODEL.md section 8), random
+- `make_config`: the 28 % suspension of the paper (doc/model.md §8), random
   non-overlapping, seeded, between two walls of spheres;
 - `write_liggghts_data` / `write_lammps_data`: the same configuration as a
   LIGGGHTS 3.8 data file (atom_style granular: `id type diameter density x y z`)
@@ -15,7 +15,7 @@
   split (mrpost.runner.loop_timings).
 
 Geometry (SI, metres). x and y periodic (y periodic is the better-posed option
-of MODEL.md section 1; it saves the two flat y walls). z: two walls of spheres,
+of doc/model.md §1; it saves the two flat y walls). z: two walls of spheres,
 R_w = 2.5 um on a 25 x 5 square lattice of spacing 2 R_w, centres on z = 0
 (type 2, slides along +x) and z = Lz (type 3, fixed). MR particles type 1,
 R = 2 um, density 7500, centres in [R_w + R + gap, Lz - R_w - R - gap].

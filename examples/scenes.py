@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's scenes (MODEL.md section 8): fast versions and paper-scale versions.
+"""The paper's scenes (doc/model.md §8): fast versions and paper-scale versions.
 
 Each scene is one deck of input_decks/ plus its -var settings.  The fast
 versions (default) run in seconds to a minute on one core and are what the

@@ -1,4 +1,4 @@
-/* liggghts-mr physics kernel: two point dipoles (MODEL.md section 6).
+/* liggghts-mr physics kernel: two point dipoles (doc/model.md §6).
    Pure functions on 3-vectors, no LIGGGHTS dependency; the pair style and the
    local-field solve of fix mr/magnetize call these. Equations: doc/pair_mr_dipole.md. */
 

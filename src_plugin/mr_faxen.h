@@ -1,5 +1,5 @@
 /* liggghts-mr physics kernel: Faxen drag of a sphere in a linear Couette
-   field (MODEL.md section 4) and its step-exact exponential update.
+   field (doc/model.md §4) and its step-exact exponential update.
    No LIGGGHTS dependency; equations and the scheme: doc/fix_mr_faxen.md. */
 
 #ifndef MR_FAXEN_H

@@ -25,7 +25,7 @@ double ThreeDomainCurve::M(double H) const
   if (H < H2) {
     // The cubic is 0.04 % below 0.1 Ms at H1 and reaches it ~0.005 A/m later;
     // in between neither branch lies in its own domain, M = 0.1 Ms keeps the
-    // curve continuous and monotonic (MODEL.md section 5).
+    // curve continuous and monotonic (doc/model.md §5).
     const double Mc = b0 + H * (b1 + H * (b2 + H * b3));
     return Mc > 0.1 * Ms ? Mc : 0.1 * Ms;
   }

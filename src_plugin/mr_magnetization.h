@@ -8,7 +8,7 @@
 
 namespace MR {
 
-// The three-domain initial magnetization curve of MODEL.md section 5, with the
+// The three-domain initial magnetization curve of doc/model.md §5, with the
 // corrected signs of b0, b2 and c_-1. Domain limits H1, H2 are computed once.
 struct ThreeDomainCurve {
   double Ms, a1, a2, b0, b1, b2, b3, cm1;

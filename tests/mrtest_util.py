@@ -1,7 +1,7 @@
 """Helpers shared by the dipole-pair, many-dipole, local-mode and parallel tests.
 
 The reference physics here is written independently of src_plugin/ from the
-closed forms of MODEL.md section 6 (vectorized numpy over pairs)."""
+closed forms of doc/model.md §6 (vectorized numpy over pairs)."""
 from pathlib import Path
 
 import numpy as np
@@ -112,7 +112,7 @@ def dipole_B(m_src, d, rmin=0.0):
 
 
 def dipole_force(mi, mj, d, rmin=0.0):
-    """Force on dipole i from dipole j, d = r_i - r_j (rows). MODEL.md section 6."""
+    """Force on dipole i from dipole j, d = r_i - r_j (rows). doc/model.md §6."""
     mi, mj, d = _rows(mi), _rows(mj), _rows(d)
     r = np.linalg.norm(d, axis=1)
     e = d / r[:, None]
@@ -238,7 +238,7 @@ def field_matrix(x, radius, cutoff_factor=6.0, box=None, periodic=(False, False,
 
 
 def three_domain_M(H):
-    """MODEL.md section 5 (signs corrected): the paper's carbonyl-iron curve."""
+    """doc/model.md §5 (signs corrected): the paper's carbonyl-iron curve."""
     Ms, a1, a2 = 1.273e6, 200.0, 220.0
     b0, b1, b2, b3, cm1 = -0.1427e6, 12.31e3, -37.96, 0.03965, -20.42e6
     H1 = (-a1 + np.sqrt(a1 * a1 + 4.0 * a2 * 0.1 * Ms)) / (2.0 * a2)

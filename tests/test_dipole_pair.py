@@ -1,5 +1,5 @@
 """Two dipoles through liggghts-mr (run 0 + full-precision dump): force, torque and
-energy of pair_style mr/dipole against the closed forms of MODEL.md section 6.
+energy of pair_style mr/dipole against the closed forms of doc/model.md §6.
 
 Several isolated pairs share one box (each pair > 2 cutoffs from every other), each
 pair magnetized by its own fix mr/magnetize (model saturated: m = Ms (4/3) pi R^3

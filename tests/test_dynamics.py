@@ -22,7 +22,7 @@ ETA = 1e-3                  # water, Pa s
 E_YOUNG, NU = 200e9, 0.29
 DT = 2e-10
 
-# MODEL.md section 5: at H = 7958 A/m the three-domain curve is on its third branch
+# doc/model.md §5: at H = 7958 A/m the three-domain curve is on its third branch
 M_SAT, C_M1 = 1.273e6, -20.42e6
 MAG = (M_SAT + C_M1 / H_EXT) * 4.0 / 3.0 * math.pi * R ** 3   # dipole moment, A m^2
 MASS = RHO * 4.0 / 3.0 * math.pi * R ** 3
@@ -30,7 +30,7 @@ TAU_V = MASS / (6 * math.pi * ETA * R)
 
 
 def u_aligned(r):
-    """Dipole energy of two equal moments along their axis (MODEL.md section 6)."""
+    """Dipole energy of two equal moments along their axis (doc/model.md §6)."""
     return -2.0 * MU0 / (4 * math.pi) * MAG ** 2 / r ** 3
 
 
@@ -143,7 +143,7 @@ def lateral_dev(frame):
 
 
 # external moments with the paper's torque m x B keep a bent chain spinning
-# (MODEL.md section 6), so alignment is checked with the torque off and with
+# (doc/model.md §6), so alignment is checked with the torque off and with
 # local moments (which lie along the local field); the paper's combination is
 # checked to form the chain only.
 @pytest.mark.parametrize("mag_opts,pair_opts,aligns", [

@@ -1,6 +1,6 @@
 """fix mr/faxen through liggghts-mr: single free spheres against closed forms.
 
-Faxen's laws in a linear Couette field (MODEL.md section 4):
+Faxen's laws in a linear Couette field (doc/model.md §4):
   F = 6 pi eta R (v_f(z) - v),  T = 8 pi eta R^3 (Omega_f - omega),
   v_f(z) = vlo + (vhi - vlo)(z - zlo)/L,  Omega_f = vort * (-(dv_y/dz), dv_x/dz, 0),
 vort = 1/2 (curl/2, default) or 1 (`vorticity paper`).

@@ -98,7 +98,7 @@ def assert_sane(run, natoms, ke_max, dump=True):
 
 
 def moment(Rp, H=H_PAPER):
-    """Three-domain curve on its saturated branch (H > 321 A/m), MODEL.md 5."""
+    """Three-domain curve on its saturated branch (H > 321 A/m), doc/model.md §5."""
     return (MSAT - 20.42e6 / H) * 4 / 3 * math.pi * Rp ** 3
 
 
@@ -347,7 +347,7 @@ def test_viscous_oil_small_particles_large_dt(binary, tmp_path):
     assert drift < 0.02 * V
     assert np.max(np.abs(last["vx"] - vf)) < drift + 1e-9 * V
     assert np.max(np.abs(last["vy"])) < drift + 1e-9 * V
-    # rotation: Omega_y = -V/(2 Lz) (MODEL.md 4, 'half') plus the magnetic torque
+    # rotation: Omega_y = -V/(2 Lz) (doc/model.md §4, 'half') plus the magnetic torque
     # relaxing within tau_w (torque of aligned moments in external mode is small)
     assert np.max(np.abs(last["omegay"] + V / (2 * Lz))) < 0.05 * V / (2 * Lz) + \
         5 * 2e-7 * m * m / (1.9e-6) ** 3 / (8 * math.pi * eta * Rs ** 3)

@@ -6,7 +6,7 @@ guarded dipole field (evaluated at max(r, R_i + R_j)) within the pair cutoff; th
 moments must match it to the iteration's tolerance,
 |dm| <= ||(1 - diag(chi V) T)^-1|| x residual, and the residual the fix reports must be
 that of the moments it kept. Nonlinear three-domain curve: the moments must satisfy
-m_i = M(|H_i|) V_i H_i/|H_i| (curve written here from MODEL.md section 5) to the
+m_i = M(|H_i|) V_i H_i/|H_i| (curve written here from doc/model.md §5) to the
 reported residual.
 In both, the moments lie along the local field, so the pair's magnetic torque
 m_i x B_i (B_ext included) vanishes to the tolerance, unlike in mode external."""

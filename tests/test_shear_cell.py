@@ -106,7 +106,7 @@ def test_agitated_rest_state_averages_to_zero(binary, tmp_path):
 
 
 def test_field_off_particles_follow_couette_and_never_load_walls(binary, tmp_path):
-    """Field off, drag only (MODEL.md section 7): after several tau_v each particle
+    """Field off, drag only (doc/model.md §7): after several tau_v each particle
     moves with the Couette velocity V (1 - z/Lz) at its height, and at low volume
     fraction no particle reaches a wall, so the contact stress on both walls is
     exactly zero at every V; the carrier's own stress eta V/Lz is linear in V."""

@@ -1,5 +1,5 @@
 // Unit tests of the physics kernels of liggghts-mr (no LIGGGHTS needed):
-// the magnetization curves and the demagnetization solve (MODEL.md section 5),
+// the magnetization curves and the demagnetization solve (doc/model.md §5),
 // the two-dipole force/field/energy (section 6) and the Faxen drag with its
 // exponential update (section 4). Every reference value is written here
 // independently of the kernels (closed forms, long-double evaluation, finite
@@ -23,7 +23,7 @@ namespace {
 using MR::PI;  // the constants come from mr_constants.h only
 const double EPS = std::numeric_limits<double>::epsilon();
 
-// ---- the paper's constants (MODEL.md section 5), typed in again here -------
+// ---- the paper's constants (doc/model.md §5), typed in again here -------
 const double MS = 1.273e6, A1 = 200.0, A2 = 220.0;
 const double B0 = -0.1427e6, B1 = 12.31e3, B2 = -37.96, B3 = 0.03965;
 const double CM1 = -20.42e6;
@@ -41,13 +41,13 @@ double rel(double a, double b) { return std::fabs(a - b) / std::fabs(b); }
 TEST(Curve, JunctionsAtPublishedFields)
 {
   const MR::ThreeDomainCurve c;
-  // MODEL.md: H1 ~ 23.60 A/m, H2 ~ 320.8 A/m (4 significant digits).
+  // doc/model.md: H1 ~ 23.60 A/m, H2 ~ 320.8 A/m (4 significant digits).
   EXPECT_NEAR(c.H1, 23.60, 0.005);
   EXPECT_NEAR(c.H2, 320.8, 0.05);
   // Their definitions, evaluated with the formulas written here.
   EXPECT_LT(rel(branch1(c.H1), 0.1 * MS), 1e-13);
   EXPECT_LT(rel(branch3(c.H2), 0.95 * MS), 1e-13);
-  // The cubic reaches 0.95 Ms at ~323.6 A/m (MODEL.md): bracket it.
+  // The cubic reaches 0.95 Ms at ~323.6 A/m (doc/model.md): bracket it.
   EXPECT_LT(branch2(323.5), 0.95 * MS);
   EXPECT_GT(branch2(323.7), 0.95 * MS);
 }
@@ -105,7 +105,7 @@ TEST(Curve, Monotonic)
 TEST(Curve, PapersFieldGivesNearSaturation)
 {
   const MR::ThreeDomainCurve c;
-  // mu0 H = 0.01 T -> H = 7958 A/m; MODEL.md: M = 0.998 Ms.
+  // mu0 H = 0.01 T -> H = 7958 A/m; doc/model.md: M = 0.998 Ms.
   const double H = 0.01 / MR::MU0;
   EXPECT_NEAR(H, 7958.0, 0.5);
   EXPECT_NEAR(c.M(H) / MS, 0.998, 0.001);
@@ -180,7 +180,7 @@ std::vector<double> demag_fields()
 }
 
 // H where the solution has the internal field at the junction H2: the curve
-// jumps up there by ~0.05 % (MODEL.md), so no M solves the equation exactly
+// jumps up there by ~0.05 % (doc/model.md), so no M solves the equation exactly
 // for H in [H2 + M(H2-)/3, H2 + M(H2+)/3]; the solve then pins H_in at H2.
 bool in_H2_gap(const MR::ThreeDomainCurve &c, double H)
 {
@@ -228,7 +228,7 @@ TEST(Demag, ThreeDomainAgainstBranchClosedForms)
 
 TEST(Demag, PapersFieldWithSphereDemag)
 {
-  // MODEL.md section 5: at H = 7958 A/m the sphere's demag gives M ~ 3H,
+  // doc/model.md §5: at H = 7958 A/m the sphere's demag gives M ~ 3H,
   // about 2 % of Ms, ~50x weaker than the curve alone.
   const MR::MagnetizationCurve c = MR::MagnetizationCurve::three_domain();
   const double H = 7958.0;
@@ -315,7 +315,7 @@ struct Ref {
   LD F[3], Bi[3], Bj[3], U;
 };
 
-// Closed forms of MODEL.md section 6 written on the unnormalized r, in long
+// Closed forms of doc/model.md §6 written on the unnormalized r, in long
 // double; the force is -grad U of U = k [mi.mj / r^3 - 3 (mi.r)(mj.r) / r^5]
 // differentiated by hand:
 //   -dU/dr = 3k [ (mi.mj) r + (mj.r) mi + (mi.r) mj ] / r^5 - 15 k (mi.r)(mj.r) r / r^7
@@ -450,14 +450,14 @@ TEST(Dipole, TextbookCases)
       EXPECT_LT(rel(out.Bi[(axis + 1) % 3], -k * m / (r * r * r)), 1e-12);
     }
   }
-  // MODEL.md section 6: two touching 2 um spheres at the paper's field attract
+  // doc/model.md §6: two touching 2 um spheres at the paper's field attract
   // with 3 mu0 m^2 / (2 pi (2R)^4) = 4.2e-6 N.
   const double del[3] = {0, 0, 4e-6}, mz[3] = {0, 0, 4.26e-11};
   MR::DipolePairResult out;
   MR::dipole_pair(del, 16e-12, mz, mz, 4e-6, out);
   EXPECT_LT(rel(-out.F[2], 3 * MR::MU0 * 4.26e-11 * 4.26e-11 / (2 * PI * std::pow(4e-6, 4))),
             1e-12);
-  EXPECT_NEAR(-out.F[2], 4.2e-6, 0.1e-6);  // MODEL.md's rounded 4.2e-6 N (it is 4.25e-6)
+  EXPECT_NEAR(-out.F[2], 4.2e-6, 0.1e-6);  // doc/model.md §6: 4.25e-6 N
 }
 
 TEST(Dipole, ForceIsMinusGradientOfEnergy)
@@ -734,7 +734,7 @@ TEST(Faxen, FluidAngularVelocity)
   const double L = f.zhi - f.zlo;
   double w[3];
   f.omega(w);
-  // half the curl (MODEL.md section 4): Omega_y = 1/2 (vhi_x - vlo_x)/L,
+  // half the curl (doc/model.md §4): Omega_y = 1/2 (vhi_x - vlo_x)/L,
   // Omega_x = -1/2 (vhi_y - vlo_y)/L
   EXPECT_LT(rel(w[1], 0.5 * (0.0 - 0.488) / L), 1e-15);
   EXPECT_LT(rel(w[0], -0.5 * (0.12 + 0.05) / L), 1e-15);
@@ -762,7 +762,7 @@ TEST(Faxen, DragCoefficients)
     for (double R : {0.5e-6, 2e-6}) {
       EXPECT_LT(rel(MR::stokes_drag_coeff(eta, R), 6 * PI * eta * R), 1e-15);
       EXPECT_LT(rel(MR::rotational_drag_coeff(eta, R), 8 * PI * eta * R * R * R), 1e-15);
-      // relaxation times of MODEL.md: tau_v = 2 rho R^2 / (9 eta), tau_w = rho R^2 / (15 eta)
+      // relaxation times of doc/model.md: tau_v = 2 rho R^2 / (9 eta), tau_w = rho R^2 / (15 eta)
       const double rho = 7500, m = rho * 4.0 / 3.0 * PI * R * R * R, I = 0.4 * m * R * R;
       EXPECT_LT(rel(m / MR::stokes_drag_coeff(eta, R), 2 * rho * R * R / (9 * eta)), 1e-14);
       EXPECT_LT(rel(I / MR::rotational_drag_coeff(eta, R), rho * R * R / (15 * eta)), 1e-14);
