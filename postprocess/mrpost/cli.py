@@ -241,6 +241,35 @@ def cmd_chains(a, progress):
     return 0
 
 
+def cmd_psd(a):
+    from .psd import frame_psd
+
+    frames = list(_io.iter_frames(a.dumps, **_vtk_kw(a)))
+    if not frames:
+        raise ValueError(f"no frames in {' '.join(a.dumps)}")
+    try:
+        frame = frames[a.frame]
+    except IndexError:
+        raise ValueError(f"--frame {a.frame}: the dumps hold {len(frames)} frames") from None
+    res = frame_psd(frame, particle_types=a.types, edges=a.edges, n_classes=a.classes,
+                    chain=True if a.chains else None)
+    if a.json:
+        _dump_json(res)
+        return 0
+    s = res["summary"]
+    print(f"timestep {res['timestep']}: {s['n']} particles, r {s['r_min']:.4g} .. "
+          f"{s['r_max']:.4g} m; d10 {s['d10']:.4g} d50 {s['d50']:.4g} d90 {s['d90']:.4g} m; "
+          f"d32 {s['d32']:.4g} m; lognormal fit: median d {s['fit_median_d']:.4g} m, "
+          f"gsd {s['fit_gsd']:.4g}")
+    cols = [c for c in ("class", "r_lo", "r_hi", "n", "number_fraction", "volume_fraction",
+                        "moment_mean", "frac_in_chains") if c in res["classes"][0]]
+    print(" ".join(f"{c:>15s}" for c in cols))
+    for r in res["classes"]:
+        print(" ".join(f"{r[c]:15d}" if isinstance(r[c], int) else f"{r[c]:15.5g}"
+                       for c in cols))
+    return 0
+
+
 def cmd_figures(a, progress):
     from . import figures as F
 
@@ -382,6 +411,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             return cmd_flowcurve(a, progress)
         if a.cmd == "chains":
             return cmd_chains(a, progress)
+        if a.cmd == "psd":
+            return cmd_psd(a)
         if a.cmd == "figures":
             return cmd_figures(a, progress)
         if a.cmd == "report":

@@ -149,6 +149,20 @@ def build_parser() -> argparse.ArgumentParser:
         "--plot", metavar="BASE", help="write BASE.png/BASE.svg (chain statistics vs time)"
     )
 
+    p = sub.add_parser("psd", help="dump frame -> size distribution and per-size-class statistics")
+    p.add_argument("dumps", nargs="+", help="dump custom text files or custom/vtk files")
+    p.add_argument("--frame", type=int, default=-1, help="frame index (default -1, the last)")
+    p.add_argument("--types", type=int, nargs="+", default=[TYPE_PARTICLE],
+                   help="MR particle atom types (default 1)")
+    p.add_argument("--classes", type=int, default=4,
+                   help="number of size classes of equal counts (default 4)")
+    p.add_argument("--edges", type=float, nargs="+", default=None,
+                   help="radius edges of the size classes (m), instead of --classes")
+    p.add_argument("--chains", action="store_true",
+                   help="chain membership per class (clusters of touching particles)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    _add_vtk_opts(p)
+
     p = sub.add_parser("figures", help="figures (PNG and SVG)")
     p.add_argument(
         "kind",

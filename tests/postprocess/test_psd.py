@@ -146,3 +146,42 @@ def test_frame_psd():
 def test_bad_radii_rejected(bad):
     with pytest.raises(ValueError):
         size_summary(bad)
+
+
+def test_psd_command(tmp_path, capsys):
+    """`mrpost psd` reports the frame it is asked for, as frame_psd computes it."""
+    import json
+
+    import mrpost_synth as C
+    from mrpost import cli
+
+    rng = np.random.default_rng(7)
+    n = 60
+    box = [[0, 40e-6], [0, 10e-6], [0, 30e-6]]
+    cols = ["id", "type", "x", "y", "z", "radius", "f_mag[1]", "f_mag[2]", "f_mag[3]"]
+    frames = []
+    for ts, scale in ((0, 1.0), (1000, 2.0)):
+        rad = rng.choice([1e-6, 2e-6, 3e-6], n) * scale
+        vals = [np.arange(1, n + 1), np.ones(n), rng.random(n) * 40e-6, rng.random(n) * 10e-6,
+                rng.random(n) * 30e-6, rad, np.zeros(n), np.zeros(n), 4e-12 * rad / 1e-6]
+        frames.append((ts, box, dict(zip(cols, vals))))
+    path = tmp_path / "poly.dump"
+    path.write_text(C.dump_text(frames, cols))
+    assert cli.main(["psd", str(path), "--json", "--edges", "0.5e-6", "2.5e-6", "6.5e-6"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    ref = [f for f in mio_frames(path)][-1]
+    want = frame_psd(ref, edges=[0.5e-6, 2.5e-6, 6.5e-6])
+    assert got["timestep"] == 1000
+    assert got["summary"]["d50"] == pytest.approx(want["summary"]["d50"], rel=1e-12)
+    assert [c["n"] for c in got["classes"]] == [c["n"] for c in want["classes"]]
+    assert cli.main(["psd", str(path), "--frame", "0"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("timestep 0: 60 particles")
+    assert cli.main(["psd", str(path), "--frame", "5"]) == 2
+    assert "--frame 5: the dumps hold 2 frames" in capsys.readouterr().err
+
+
+def mio_frames(path):
+    from mrpost import io as mio
+
+    return mio.iter_frames([str(path)])
