@@ -32,12 +32,8 @@ endif()
 message(STATUS "LIGGGHTS headers: ${LIGGGHTS_INCLUDE_DIR}")
 message(STATUS "LIGGGHTS library: ${LIGGGHTS_LIB}")
 
-# LIGGGHTS' headers include VTK's where its VTK dumps are declared; the styles
-# here do not, so VTK is only needed if you add a style that does.
-find_package(VTK QUIET COMPONENTS CommonCore)
-if(VTK_FOUND)
-  message(STATUS "VTK ${VTK_VERSION} found")
-endif()
+# VTK: LIGGGHTS' own dump custom/vtk comes with libliggghts (Debian links it to VTK 9);
+# no style here includes a VTK header, so the build does not look for VTK.
 
 # The physics kernels: no LIGGGHTS dependency (the halo's all-gather uses MPI).
 add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp src_plugin/mr_local_field.cpp
