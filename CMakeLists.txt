@@ -50,7 +50,8 @@ add_executable(liggghts-mr
   src_plugin/mr_args.cpp
   src_plugin/fix_mr_magnetize.cpp
   src_plugin/fix_mr_faxen.cpp
-  src_plugin/pair_mr_dipole.cpp)
+  src_plugin/pair_mr_dipole.cpp
+  src_plugin/pair_mr_lubrication.cpp)
 target_include_directories(liggghts-mr PRIVATE src_plugin ${LIGGGHTS_INCLUDE_DIR})
 target_link_libraries(liggghts-mr PRIVATE mr_kernels ${LIGGGHTS_LIB} MPI::MPI_CXX)
 target_compile_options(liggghts-mr PRIVATE -Wall -Wextra -Wno-unused-parameter)
@@ -67,4 +68,7 @@ if(MR_BUILD_TESTS)
   target_link_libraries(mr_kernel_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   enable_testing()
   add_test(NAME mr_kernel_tests COMMAND mr_kernel_tests)
+  add_executable(mr_lubrication_tests tests/cpp/test_lubrication.cpp)
+  target_link_libraries(mr_lubrication_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
+  add_test(NAME mr_lubrication_tests COMMAND mr_lubrication_tests)
 endif()

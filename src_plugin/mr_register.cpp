@@ -26,6 +26,7 @@
 #include "fix_mr_faxen.h"
 #include "fix_mr_magnetize.h"
 #include "pair_mr_dipole.h"
+#include "pair_mr_lubrication.h"
 
 using namespace LAMMPS_NS;
 
@@ -86,6 +87,7 @@ void MR::register_styles(LAMMPS *lmp)
 #define PAIR_CLASS
 #define PairStyle(key, Class) pair_map[#key] = &pair_creator<Class>;
 #include "pair_mr_dipole.h"
+#include "pair_mr_lubrication.h"
 #undef PairStyle
 #undef PAIR_CLASS
 }

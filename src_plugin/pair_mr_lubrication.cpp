@@ -1,0 +1,241 @@
+#include "pair_mr_lubrication.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include "mr_args.h"
+
+using namespace LAMMPS_NS;
+
+namespace {
+const char *const STYLE = "Pair mr/lubrication";
+}
+
+PairMRLubrication::PairMRLubrication(LAMMPS *lmp) : Pair(lmp), viscosity_set_(false)
+{
+  s_.eta = 0.0;
+  s_.g_max = 0.5;
+  s_.g_min = 1e-3;
+  s_.tangential = true;
+  s_.rotation = true;
+  single_enable = 0;
+  restartinfo = 0;
+  one_coeff = 1;
+  // tallied per pair (ev_tally_xyz): the forces are not central
+  no_virial_fdotr_compute = 1;
+}
+
+PairMRLubrication::~PairMRLubrication()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+void PairMRLubrication::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes;
+  memory->create(setflag, n + 1, n + 1, "pair:setflag");
+  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) setflag[i][j] = 0;
+}
+
+void PairMRLubrication::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "viscosity") == 0) {
+      s_.eta = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (!(s_.eta > 0.0)) MR_FAIL(lmp, "%s: viscosity must be > 0, got %g", STYLE, s_.eta);
+      viscosity_set_ = true;
+      iarg += 2;
+    } else if (strcmp(kw, "cutoff_gap") == 0) {
+      s_.g_max = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      iarg += 2;
+    } else if (strcmp(kw, "min_gap") == 0) {
+      s_.g_min = MR::parse_number(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      if (!(s_.g_min > 0.0))
+        MR_FAIL(lmp, "%s: min_gap must be > 0 (the resistance diverges at contact), got %g",
+                STYLE, s_.g_min);
+      iarg += 2;
+    } else if (strcmp(kw, "tangential") == 0) {
+      s_.tangential = MR::parse_yes_no(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      iarg += 2;
+    } else if (strcmp(kw, "rotation") == 0) {
+      s_.rotation = MR::parse_yes_no(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
+      iarg += 2;
+    } else {
+      MR_FAIL(lmp, "%s: unknown keyword '%s' (viscosity, cutoff_gap, min_gap, tangential, "
+              "rotation)", STYLE, kw);
+    }
+  }
+  if (!viscosity_set_) MR_FAIL(lmp, "%s: keyword 'viscosity' is required", STYLE);
+  if (!(s_.g_max > s_.g_min))
+    MR_FAIL(lmp, "%s: cutoff_gap must be > min_gap, got cutoff_gap %g, min_gap %g", STYLE,
+            s_.g_max, s_.g_min);
+}
+
+void PairMRLubrication::coeff(int narg, char **arg)
+{
+  if (narg != 2)
+    MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff I J'), got %d extra ('%s'%s)",
+            STYLE, narg - 2, narg > 2 ? arg[2] : "", narg > 3 ? " ..." : "");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  force->bounds(arg[0], atom->ntypes, ilo, ihi);
+  force->bounds(arg[1], atom->ntypes, jlo, jhi);
+  for (int i = ilo; i <= ihi; ++i)
+    for (int j = (jlo > i ? jlo : i); j <= jhi; ++j) setflag[i][j] = 1;
+}
+
+void PairMRLubrication::init_style()
+{
+  MR::require_si_units(lmp, "pair_style mr/lubrication");
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    MR_FAIL(lmp, "%s requires per-atom radius, rmass, omega and torque "
+            "(atom_style sphere or granular)", STYLE);
+  if (!comm->ghost_velocity)
+    MR_FAIL(lmp, "%s needs the velocities of ghost atoms: add 'communicate single vel yes'",
+            STYLE);
+  neighbor->request(this);
+  set_type_properties();
+  check_stability();
+}
+
+// Per type over the atoms now present: largest radius (cutoff), smallest mass and
+// moment of inertia (stability). A type without atoms takes the largest radius.
+void PairMRLubrication::set_type_properties()
+{
+  const int n = atom->ntypes;
+  const double BIG = 1e300;
+  std::vector<double> r(n + 1, 0.0), m(n + 1, BIG), I(n + 1, BIG);
+  const double *radius = atom->radius, *rmass = atom->rmass;
+  const int *type = atom->type;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    const int t = type[i];
+    if (radius[i] > r[t]) r[t] = radius[i];
+    if (rmass[i] < m[t]) m[t] = rmass[i];
+    const double Ii = 0.4 * rmass[i] * radius[i] * radius[i];
+    if (Ii < I[t]) I[t] = Ii;
+  }
+  maxrad_.assign(n + 1, 0.0);
+  minmass_.assign(n + 1, BIG);
+  mininertia_.assign(n + 1, BIG);
+  MPI_Allreduce(&r[0], &maxrad_[0], n + 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&m[0], &minmass_[0], n + 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&I[0], &mininertia_[0], n + 1, MPI_DOUBLE, MPI_MIN, world);
+  double all = 0.0;
+  for (int t = 1; t <= n; ++t) all = maxrad_[t] > all ? maxrad_[t] : all;
+  if (all == 0.0) MR_FAIL(lmp, "%s: no atoms with a radius > 0 to set the cutoff from", STYLE);
+  for (int t = 1; t <= n; ++t)
+    if (maxrad_[t] == 0.0) maxrad_[t] = all;
+}
+
+// Explicit update of a resistance c: stable for rate * dt <= 1 (mr_lubrication.h). The
+// worst pair of each pair of types: largest radii (largest c), smallest masses.
+void PairMRLubrication::check_stability()
+{
+  const int n = atom->ntypes;
+  const double dt = update->dt;
+  double worst = 0.0, gmin_needed = 0.0;
+  int ti = 0, tj = 0;
+  for (int i = 1; i <= n; ++i)
+    for (int j = i; j <= n; ++j) {
+      if (!setflag[i][j] || minmass_[i] >= 1e300 || minmass_[j] >= 1e300) continue;
+      MR::LubricationCoeffs c;
+      MR::lubrication_coeffs(s_, maxrad_[i], maxrad_[j], s_.g_min, c);
+      const double rate = MR::lubrication_rate(c, minmass_[i], minmass_[j], mininertia_[i],
+                                               mininertia_[j]);
+      if (rate > worst) {
+        worst = rate, ti = i, tj = j;
+        gmin_needed = MR::smallest_stable_gmin(s_, maxrad_[i], maxrad_[j], minmass_[i],
+                                               minmass_[j], mininertia_[i], mininertia_[j], dt);
+      }
+    }
+  if (worst * dt > 1.0) {
+    if (gmin_needed >= s_.g_max)
+      MR_FAIL(lmp, "%s: time step %g s exceeds the largest stable one, %g s (explicit "
+              "resistance at min_gap %g, types %d %d, relaxation rate %g 1/s); no min_gap below "
+              "cutoff_gap %g is stable at this time step: use timestep <= %g", STYLE, dt,
+              1.0 / worst, s_.g_min, ti, tj, worst, s_.g_max, 1.0 / worst);
+    MR_FAIL(lmp, "%s: time step %g s exceeds the largest stable one, %g s (explicit resistance "
+            "at min_gap %g, types %d %d, relaxation rate %g 1/s): use timestep <= %g or "
+            "min_gap >= %.4g (the smallest allowed at this time step)", STYLE, dt, 1.0 / worst,
+            s_.g_min, ti, tj, worst, 1.0 / worst, gmin_needed);
+  }
+}
+
+double PairMRLubrication::init_one(int i, int j)
+{
+  return (maxrad_[i] + maxrad_[j]) * (1.0 + 0.5 * s_.g_max);
+}
+
+// The neighbor cutoff was set from the radii at init.
+void PairMRLubrication::check_radii()
+{
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  int bad = 0, any = 0;
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (radius[i] > maxrad_[type[i]] * (1.0 + 1e-12)) bad = 1;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any)
+    MR_FAIL(lmp, "%s: a particle is now larger than the radius its type's cutoff was set for; "
+            "start a new 'run' after inserting or growing particles", STYLE);
+}
+
+void PairMRLubrication::compute(int eflag, int vflag)
+{
+  if (eflag || vflag) ev_setup(eflag, vflag);
+  else evflag = vflag_fdotr = 0;
+  if (neighbor->ago == 0) check_radii();
+
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  double **omega = atom->omega, **torque = atom->torque;
+  const double *radius = atom->radius;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const double gcut = 1.0 + 0.5 * s_.g_max;
+
+  for (int ii = 0; ii < list->inum; ++ii) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    const double ai = radius[i];
+    for (int jj = 0; jj < jnum; ++jj) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!setflag[type[i]][type[j]] && !setflag[type[j]][type[i]]) continue;
+      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
+      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+      const double aj = radius[j], rc = (ai + aj) * gcut;
+      if (rsq >= rc * rc || rsq == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      const double n[3] = {-del[0] / r, -del[1] / r, -del[2] / r};  // from i to j
+      MR::LubricationCoeffs c;
+      MR::lubrication_coeffs(s_, ai, aj, MR::reduced_gap(r, ai, aj), c);
+      double Fi[3], Ti[3], Tj[3];
+      MR::lubrication_pair(c, n, v[i], v[j], omega[i], omega[j], Fi, Ti, Tj);
+      for (int k = 0; k < 3; ++k) f[i][k] += Fi[k], torque[i][k] += Ti[k];
+      if (newton_pair || j < nlocal)
+        for (int k = 0; k < 3; ++k) f[j][k] -= Fi[k], torque[j][k] += Tj[k];
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2], del[0], del[1],
+                     del[2]);
+    }
+  }
+}
