@@ -21,14 +21,20 @@ namespace MR {
 //   Y12C = g4_YC ln(1/xi)        normalised by pi eta (a_i + a_j)^3
 namespace jo {
 inline double g1_XA(double b) { return 2.0 * b * b / ((1 + b) * (1 + b) * (1 + b)); }
-inline double g2_XA(double b) { return b * (1 + 7 * b + b * b) / (5.0 * (1 + b) * (1 + b) * (1 + b)); }
+inline double g2_XA(double b)
+{
+  return b * (1 + 7 * b + b * b) / (5.0 * (1 + b) * (1 + b) * (1 + b));
+}
 inline double g2_YA(double b)
 {
   return 4.0 * b * (2 + b + 2 * b * b) / (15.0 * (1 + b) * (1 + b) * (1 + b));
 }
 inline double g2_YB(double b) { return -b * (4 + b) / (5.0 * (1 + b) * (1 + b)); }
 inline double g2_YC(double b) { return 2.0 * b / (5.0 * (1 + b)); }
-inline double g4_YC(double b) { return 4.0 * b * b / (5.0 * (1 + b) * (1 + b) * (1 + b) * (1 + b)); }
+inline double g4_YC(double b)
+{
+  return 4.0 * b * b / (5.0 * (1 + b) * (1 + b) * (1 + b) * (1 + b));
+}
 }  // namespace jo
 
 struct LubricationSettings {
@@ -40,7 +46,10 @@ struct LubricationSettings {
 };
 
 // Reduced gap xi = 2 h / (a_i + a_j) of centres r apart.
-inline double reduced_gap(double r, double ai, double aj) { return 2.0 * (r - ai - aj) / (ai + aj); }
+inline double reduced_gap(double r, double ai, double aj)
+{
+  return 2.0 * (r - ai - aj) / (ai + aj);
+}
 
 // The coefficients of one pair at reduced gap xi (already known < g_max).
 //   cn: normal squeeze, F_i = cn ((v_j - v_i).n) n
