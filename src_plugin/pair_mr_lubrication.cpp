@@ -114,6 +114,23 @@ void PairMRLubrication::init_style()
   neighbor->request(this);
   set_type_properties();
   check_stability();
+  widen_ghost_shell();
+}
+
+// LIGGGHTS' granular communication sends as ghosts only the atoms within
+// cutghost/2 + skin/2 + r_j of a subdomain face (Comm::decide), which is about the
+// lubrication cutoff, not it plus the skin (see FixMRMagnetize::extend_cut_ghost).
+// A ghost cutoff of 2 rc + skin makes the slab rc + skin + r_j for every partner.
+void PairMRLubrication::widen_ghost_shell()
+{
+  double rc = 0.0;
+  for (size_t i = 1; i < maxrad_.size(); ++i)
+    for (size_t j = i; j < maxrad_.size(); ++j) {
+      const double c = init_one((int)i, (int)j);
+      rc = c > rc ? c : rc;
+    }
+  const double need = 2.0 * rc + neighbor->skin;
+  if (comm->cutghostuser < need) comm->cutghostuser = need;
 }
 
 // Per type over the atoms now present: largest radius (cutoff), smallest mass and

@@ -39,6 +39,7 @@ class PairMRLubrication : public Pair {
   void set_type_properties();
   void check_stability();
   void check_radii();
+  void widen_ghost_shell();
 };
 
 }  // namespace LAMMPS_NS
