@@ -26,6 +26,8 @@ class FixMRFaxen : public Fix {
   double compute_vector(int);
   void write_restart(FILE *);
   void restart(char *);
+  // the imposed flow and viscosity now (compute mr/stresslet reads them)
+  void current_flow(MR::CouetteFlow &c, double &eta) { flow(c, eta); }
 
  private:
   MR::ScalarArg eta_, zlo_, zhi_, vlo_[3], vhi_[3];

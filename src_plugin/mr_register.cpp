@@ -6,7 +6,7 @@
    explicit instantiation ([temp.explicit]/12 in C++11, [temp.spec]/6 in C++17),
    so instantiating a template with &Modify::fix_map is legal, and a friend
    function defined by that template hands the member pointer out. The same
-   reaches the protected Neighbor::exclusion (neigh_modify exclude).
+   reaches the protected Neighbor::exclusion (neigh_modify exclude) and Modify::compute_map.
    Nothing else in the project touches private LIGGGHTS state. */
 
 #include "mr_register.h"
@@ -17,12 +17,14 @@
 #include "neighbor.h"
 #include "pair.h"
 #include "fix.h"
+#include "compute.h"
 
 #include <map>
 #include <string>
 
 // The style classes; each header also carries its FixStyle/PairStyle macro,
 // expanded below as in LIGGGHTS' own style_fix.h / style_pair.h.
+#include "compute_mr_stresslet.h"
 #include "fix_mr_faxen.h"
 #include "fix_mr_magnetize.h"
 #include "pair_mr_dipole.h"
@@ -34,6 +36,7 @@ namespace {
 
 typedef Fix *(*FixCreatorFn)(LAMMPS *, int, char **);
 typedef Pair *(*PairCreatorFn)(LAMMPS *);
+typedef Compute *(*ComputeCreatorFn)(LAMMPS *, int, int, char **);
 // A tag names one non-public member and its type; instantiating Access with
 // the member hands it out through get(Tag).
 template <typename Tag, typename Tag::type M> struct Access {
@@ -46,6 +49,12 @@ struct ModifyFixMapTag {
   friend type get(ModifyFixMapTag);
 };
 template struct Access<ModifyFixMapTag, &Modify::fix_map>;
+
+struct ModifyComputeMapTag {
+  typedef std::map<std::string, ComputeCreatorFn> *Modify::*type;
+  friend type get(ModifyComputeMapTag);
+};
+template struct Access<ModifyComputeMapTag, &Modify::compute_map>;
 
 struct NeighborExclusionTag {
   typedef int (Neighbor::*type)(int, int, int, int, int *, int *) const;
@@ -61,6 +70,12 @@ template <class T> Fix *fix_creator(LAMMPS *lmp, int narg, char **arg)
 template <class T> Pair *pair_creator(LAMMPS *lmp)
 {
   return new T(lmp);
+}
+
+// LIGGGHTS' computes take the argument index by reference
+template <class T> Compute *compute_creator(LAMMPS *lmp, int iarg, int narg, char **arg)
+{
+  return new T(lmp, iarg, narg, arg);
 }
 
 }  // namespace
@@ -90,4 +105,12 @@ void MR::register_styles(LAMMPS *lmp)
 #include "pair_mr_lubrication.h"
 #undef PairStyle
 #undef PAIR_CLASS
+
+  std::map<std::string, ComputeCreatorFn> &compute_map =
+      *(lmp->modify->*get(ModifyComputeMapTag()));
+#define COMPUTE_CLASS
+#define ComputeStyle(key, Class) compute_map[#key] = &compute_creator<Class>;
+#include "compute_mr_stresslet.h"
+#undef ComputeStyle
+#undef COMPUTE_CLASS
 }

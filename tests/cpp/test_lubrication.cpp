@@ -306,3 +306,21 @@ TEST(Lubrication, StabilityRateAndSmallestGap)
   MR::lubrication_coeffs(t, a, a, t.g_min, c);
   EXPECT_GT(MR::lubrication_rate(c, m, m, I, I) * 2e-10, 1.0 - 1e-6);
 }
+
+// ---- the rigid-sphere stresslet (src_plugin/mr_stresslet.h) ----------------------------------
+#include "mr_stresslet.h"
+
+// S = (20/3) pi eta R^3 E: n S / (2 eta E) = (5/2) phi, Einstein's coefficient.
+TEST(Stresslet, EinsteinCoefficientAndCouetteStrainRate)
+{
+  MR::CouetteFlow c = {-1e-5, 3e-5, {0.2, -0.1, 0.0}, {0.05, 0.3, 0.0}, 0.5};
+  double E[6], S[6];
+  MR::couette_strain_rate(c, E);
+  const double L = 4e-5;
+  EXPECT_NEAR(E[4], 0.5 * (0.05 - 0.2) / L, 1e-15 * std::fabs(E[4]));
+  EXPECT_NEAR(E[5], 0.5 * (0.3 + 0.1) / L, 1e-15 * std::fabs(E[5]));
+  for (int m = 0; m < 4; ++m) EXPECT_EQ(E[m], 0.0);
+  const double R = 2e-6, phi = 0.28, n = phi / (4.0 / 3 * PI * R * R * R);
+  MR::rigid_sphere_stresslet(ETA, R * R * R, E, S);
+  for (int m = 4; m < 6; ++m) EXPECT_NEAR(n * S[m] / (2 * ETA * E[m]), 2.5 * phi, 1e-14);
+}
