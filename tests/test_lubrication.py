@@ -4,7 +4,9 @@ law, dissipation >= 0, the virial (compute pressure and compute stress/atom) aga
 sum r_ij F_ij, newton on/off, hybrid/overlay with gran and mr/dipole, the squeeze approach
 under a constant force against the ODE integrated here, np 1 = np 2, the stable-time-step
 check, bad input. Also runs the kernel GoogleTests (tests/cpp/test_lubrication.cpp)."""
+import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -328,3 +330,45 @@ def test_needs_ghost_velocities(tmp_path):
     run = run_lmp(s, tmp_path, check=False)
     msg = run.error_message()
     assert "mr/lubrication" in msg and "communicate single vel yes" in msg, run.output[-2000:]
+
+
+# ---- the decks: -var lubrication, the bulk-stress columns of stress.txt ------------------------
+DECKS = mrharness.ROOT / "input_decks"
+TINY = dict(mrdir=str(DECKS), Lx="25e-6", Ly="10e-6", Lz="20e-6", phi="0.2", nout="20",
+            t_run="8e-9")
+OLD_COLS = ("TimeStep v_time v_Fx_up v_Fz_up v_Fx_lo v_Fz_lo v_tau_up v_tau_lo v_gdot v_Fd_x "
+            "v_Fd_z v_imbal_x v_tau_fl v_Hnow").split()
+
+
+@pytest.mark.parametrize("lub,field", [("yes", "off"), ("yes", "on"), ("no", "off")])
+def test_shear_cell_deck_lubrication_and_bulk_stress(tmp_path, lub, field):
+    v = dict(TINY, V="0.3", field=field, lubrication=lub, lub_gap="0.4", ybound="periodic",
+             python=sys.executable)
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v)
+    log = (tmp_path / "log.liggghts").read_text()
+    assert ("mr/lubrication viscosity" in log) == (lub == "yes")
+    lines = (tmp_path / "stress.txt").read_text().splitlines()
+    cols = lines[1].lstrip("# ").split()
+    assert cols[:len(OLD_COLS)] == OLD_COLS                 # existing columns kept, in order
+    assert cols[len(OLD_COLS):] == ["v_tau_bulk", "v_tau_pv", "v_tau_sl"]
+    data = np.array([[float(x) for x in ln.split()] for ln in lines[2:]])
+    c = {n: data[:, k] for k, n in enumerate(cols)}
+    phi = float(re.search(r"MR particles \(phi ([0-9.e+-]+)\)", r.output).group(1))
+    # Einstein: the stresslets add 5/2 phi of the carrier's stress
+    assert np.allclose(c["v_tau_sl"], 2.5 * phi * c["v_tau_fl"], rtol=1e-4)
+    assert np.allclose(c["v_tau_bulk"], c["v_tau_fl"] + c["v_tau_pv"] + c["v_tau_sl"],
+                       rtol=1e-5, atol=1e-9 * np.max(np.abs(c["v_tau_bulk"])))
+
+
+def test_chain_deck_lubrication(tmp_path):
+    v = dict(mrdir=str(DECKS), V="0.122", t_form="2e-8", t_shear="2e-8", lubrication="yes",
+             n="4")
+    r = run_lmp((DECKS / "in.chain").read_text(), tmp_path, variables=v)
+    assert "lubrication yes (cutoff_gap 0.5, min_gap 1e-3)" in r.output
+
+
+def test_deck_unknown_lubrication_choice(tmp_path):
+    v = dict(TINY, V="0.3", field="off", lubrication="maybe")
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
+    assert r.returncode != 0
+    assert "check: -var lubrication = maybe (allowed:" in r.output
