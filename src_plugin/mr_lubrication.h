@@ -62,22 +62,49 @@ struct LubricationCoeffs {
   double cn, ct, alpha_i, alpha_j, kr;
 };
 
-inline void lubrication_coeffs(const LubricationSettings &s, double ai, double aj, double xi,
-                               LubricationCoeffs &c)
+// The parts of the coefficients that depend on the radii only (a pair loop over equal
+// spheres computes them once): cn = n1/xe + n2 L, ct = t L, kr = r L, L = ln(1/xe),
+// xe = max(xi, g_min).
+struct LubricationPrefactors {
+  double n1, n2, t, alpha_i, alpha_j, r, g_min;
+};
+
+inline void lubrication_prefactors(const LubricationSettings &s, double ai, double aj,
+                                   LubricationPrefactors &p)
 {
-  const double xe = xi > s.g_min ? xi : s.g_min;
-  const double b = aj / ai, L = std::log(1.0 / xe);
-  c.cn = 6.0 * PI * s.eta * ai * (jo::g1_XA(b) / xe + jo::g2_XA(b) * L);
-  c.ct = c.alpha_i = c.alpha_j = c.kr = 0.0;
+  const double b = aj / ai, k = 6.0 * PI * s.eta * ai;
+  p.g_min = s.g_min;
+  p.n1 = k * jo::g1_XA(b);
+  p.n2 = k * jo::g2_XA(b);
+  p.t = p.alpha_i = p.alpha_j = p.r = 0.0;
   if (!s.tangential && !s.rotation) return;
   const double ya = jo::g2_YA(b);
-  const double ct = 6.0 * PI * s.eta * ai * ya * L;
+  const double t = k * ya;
   // alpha_i = -4 pi a_i^2 Y11B / (6 pi a_i Y11A); alpha_j from Y21B = -Y12B(1/b),
   // Y12B(b) = -4/(1+b)^2 g2_YB(b) ln(1/xi), normalised by pi (a_i + a_j)^2
   const double ai_ = -(2.0 / 3.0) * ai * jo::g2_YB(b) / ya;
   const double aj_ = -(2.0 / 3.0) * ai * b * b * jo::g2_YB(1.0 / b) / ya;
-  if (s.tangential) c.ct = ct, c.alpha_i = ai_, c.alpha_j = aj_;
-  if (s.rotation) c.kr = 8.0 * PI * s.eta * ai * ai * ai * jo::g2_YC(b) * L - ct * ai_ * ai_;
+  if (s.tangential) p.t = t, p.alpha_i = ai_, p.alpha_j = aj_;
+  if (s.rotation) p.r = 8.0 * PI * s.eta * ai * ai * ai * jo::g2_YC(b) - t * ai_ * ai_;
+}
+
+inline void lubrication_coeffs(const LubricationPrefactors &p, double xi, LubricationCoeffs &c)
+{
+  const double xe = xi > p.g_min ? xi : p.g_min;
+  const double L = -std::log(xe);
+  c.cn = p.n1 / xe + p.n2 * L;
+  c.ct = p.t * L;
+  c.alpha_i = p.alpha_i;
+  c.alpha_j = p.alpha_j;
+  c.kr = p.r * L;
+}
+
+inline void lubrication_coeffs(const LubricationSettings &s, double ai, double aj, double xi,
+                               LubricationCoeffs &c)
+{
+  LubricationPrefactors p;
+  lubrication_prefactors(s, ai, aj, p);
+  lubrication_coeffs(p, xi, c);
 }
 
 // Force on i (F_j = -F_i) and torques on i and j of a pair with coefficients c;

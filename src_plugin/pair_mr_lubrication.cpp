@@ -117,34 +117,40 @@ void PairMRLubrication::init_style()
   widen_ghost_shell();
 }
 
-// LIGGGHTS' granular communication sends as ghosts only the atoms within
-// cutghost/2 + skin/2 + r_j of a subdomain face (Comm::decide), which is about the
-// lubrication cutoff, not it plus the skin (see FixMRMagnetize::extend_cut_ghost).
-// A ghost cutoff of 2 rc + skin makes the slab rc + skin + r_j for every partner.
+// LIGGGHTS' granular communication sends as ghosts only the atoms j within
+// cutghost/2 + skin/2 + r_j of a subdomain face (Comm::decide; see
+// FixMRMagnetize::extend_cut_ghost), and a partner of an owned atom must be a ghost out
+// to the pair cutoff rc(i,j) plus the skin: cutghost >= 2 (rc(i,j) - r_j) + skin for the
+// smallest r_j of each type. Raised to that (comm->cutghostuser) where the default
+// (the largest neighbor cutoff) falls short; never lowered.
 void PairMRLubrication::widen_ghost_shell()
 {
-  double rc = 0.0;
-  for (size_t i = 1; i < maxrad_.size(); ++i)
-    for (size_t j = i; j < maxrad_.size(); ++j) {
-      const double c = init_one((int)i, (int)j);
-      rc = c > rc ? c : rc;
+  const int n = atom->ntypes;
+  double need = 0.0;
+  for (int j = 1; j <= n; ++j) {
+    if (minrad_[j] <= 0.0) continue;  // no atoms of this type
+    for (int i = 1; i <= n; ++i) {
+      const double c = 2.0 * (init_one(i, j) - minrad_[j]) + neighbor->skin;
+      need = c > need ? c : need;
     }
-  const double need = 2.0 * rc + neighbor->skin;
+  }
   if (comm->cutghostuser < need) comm->cutghostuser = need;
 }
 
-// Per type over the atoms now present: largest radius (cutoff), smallest mass and
-// moment of inertia (stability). A type without atoms takes the largest radius.
+// Per type over the atoms now present: largest radius (cutoff), smallest radius (ghost
+// shell), smallest mass and moment of inertia (stability). A type without atoms takes
+// the largest radius for its cutoff.
 void PairMRLubrication::set_type_properties()
 {
   const int n = atom->ntypes;
   const double BIG = 1e300;
-  std::vector<double> r(n + 1, 0.0), m(n + 1, BIG), I(n + 1, BIG);
+  std::vector<double> r(n + 1, 0.0), rmin(n + 1, BIG), m(n + 1, BIG), I(n + 1, BIG);
   const double *radius = atom->radius, *rmass = atom->rmass;
   const int *type = atom->type;
   for (int i = 0; i < atom->nlocal; ++i) {
     const int t = type[i];
     if (radius[i] > r[t]) r[t] = radius[i];
+    if (radius[i] < rmin[t]) rmin[t] = radius[i];
     if (rmass[i] < m[t]) m[t] = rmass[i];
     const double Ii = 0.4 * rmass[i] * radius[i] * radius[i];
     if (Ii < I[t]) I[t] = Ii;
@@ -152,14 +158,18 @@ void PairMRLubrication::set_type_properties()
   maxrad_.assign(n + 1, 0.0);
   minmass_.assign(n + 1, BIG);
   mininertia_.assign(n + 1, BIG);
+  minrad_.assign(n + 1, BIG);
   MPI_Allreduce(&r[0], &maxrad_[0], n + 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&rmin[0], &minrad_[0], n + 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&m[0], &minmass_[0], n + 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&I[0], &mininertia_[0], n + 1, MPI_DOUBLE, MPI_MIN, world);
   double all = 0.0;
   for (int t = 1; t <= n; ++t) all = maxrad_[t] > all ? maxrad_[t] : all;
   if (all == 0.0) MR_FAIL(lmp, "%s: no atoms with a radius > 0 to set the cutoff from", STYLE);
-  for (int t = 1; t <= n; ++t)
+  for (int t = 1; t <= n; ++t) {
     if (maxrad_[t] == 0.0) maxrad_[t] = all;
+    if (minrad_[t] >= BIG) minrad_[t] = 0.0;  // no atoms of this type
+  }
 }
 
 // Explicit update of a resistance c: stable for rate * dt <= 1 (mr_lubrication.h). The
@@ -229,6 +239,9 @@ void PairMRLubrication::compute(int eflag, int vflag)
   const int newton_pair = force->newton_pair;
   const double gcut = 1.0 + 0.5 * s_.g_max;
 
+  // prefactors of the last pair of radii: recomputed only when they change
+  double ai_c = -1.0, aj_c = -1.0;
+  MR::LubricationPrefactors p = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
@@ -236,15 +249,19 @@ void PairMRLubrication::compute(int eflag, int vflag)
     const double ai = radius[i];
     for (int jj = 0; jj < jnum; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
-      if (!setflag[type[i]][type[j]] && !setflag[type[j]][type[i]]) continue;
       const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
       const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
       const double aj = radius[j], rc = (ai + aj) * gcut;
       if (rsq >= rc * rc || rsq == 0.0) continue;
-      const double r = std::sqrt(rsq);
-      const double n[3] = {-del[0] / r, -del[1] / r, -del[2] / r};  // from i to j
+      if (!setflag[type[i]][type[j]] && !setflag[type[j]][type[i]]) continue;
+      if (ai != ai_c || aj != aj_c) {
+        MR::lubrication_prefactors(s_, ai, aj, p);
+        ai_c = ai, aj_c = aj;
+      }
+      const double r = std::sqrt(rsq), rinv = 1.0 / r;
+      const double n[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // from i to j
       MR::LubricationCoeffs c;
-      MR::lubrication_coeffs(s_, ai, aj, MR::reduced_gap(r, ai, aj), c);
+      MR::lubrication_coeffs(p, MR::reduced_gap(r, ai, aj), c);
       double Fi[3], Ti[3], Tj[3];
       MR::lubrication_pair(c, n, v[i], v[j], omega[i], omega[j], Fi, Ti, Tj);
       for (int k = 0; k < 3; ++k) f[i][k] += Fi[k], torque[i][k] += Ti[k];

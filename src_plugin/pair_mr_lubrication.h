@@ -33,6 +33,7 @@ class PairMRLubrication : public Pair {
   MR::LubricationSettings s_;
   bool viscosity_set_;
   std::vector<double> maxrad_;  // largest radius per type: the neighbor cutoff
+  std::vector<double> minrad_;  // smallest radius per type (0: none): the ghost shell
   std::vector<double> minmass_, mininertia_;  // per type, for the stability check
 
   void allocate();

@@ -1,0 +1,245 @@
+#!/usr/bin/python3
+"""Study (issue 12): the off-state relative viscosity of the shear cell with pair_style
+mr/lubrication, from the wall and from the bulk stress, against Einstein, Krieger-Dougherty
+and Eilers; and the cost of lubrication, field off and on, side by side.
+
+  study_lubrication.py run  --out study_lub [--sets phi,nolub,rate,gap,paper] [--jobs 2]
+  study_lubrication.py table --out study_lub [--plot doc/study_lubrication.png]
+  study_lubrication.py cost  --out study_lub_cost [--steps 1000] [--repeat 2]
+
+`run`: each case is a one-run sweep.py folder OUT/<case>/ (resumable; sweep.py does the
+running, the MSER cut and the block averages), --jobs cases at a time. Sets:
+  phi    phi = 0.10 0.20 0.28 0.32, seeds 1 2 3, lubrication yes              (SCALED)
+  nolub  phi = 0.28, seeds 1 2 3, lubrication no (Faxen drag + contacts only)  (SCALED)
+  rate   phi = 0.28, seeds 1 2 3, V/2 and 2V (St 0.1 and 0.4), lubrication yes (SCALED)
+  gap    phi = 0.28, seeds 1 2 3, lubrication yes with cutoff_gap 0.2 (SCALED)
+  paper  phi = 0.28, seeds 1 2 3, the paper's water cell: eta 1e-3 Pa s, V 0.488 m/s,
+         t_run 50 us, lubrication yes
+SCALED = eta 0.02 Pa s and V 9.3 m/s (gamma_dot 1.34e5 1/s): the paper's Stokes number
+St = rho a^2 gamma_dot / eta = 0.21 at 19x the strain per step (2.7 strain units in 20 us
+instead of 0.35 in the paper's 50 us). All runs: y periodic, field off, dt 2e-10 s,
+samples every nout = 1000 steps. (phi 0.35 and 0.40 are out of reach of the deck's random
+sequential addition packing, which stalls at about 0.33 in this cell.)
+
+`table`: per case the steady means (sweep.steady_stress) of v_tau_up, v_tau_bulk, v_tau_pv,
+v_tau_sl; eta_r,wall = (tau_up + tau_fl)/tau_fl, eta_r,bulk = tau_bulk/tau_fl; per (set, phi,
+V) the mean over seeds and the seed scatter std/sqrt(n); against Einstein 1 + 2.5 phi,
+Krieger-Dougherty (1 - phi/phi_m)^(-2.5 phi_m), phi_m = 0.58 and 0.64, and Eilers
+[1 + 1.25 phi/(1 - phi/0.64)]^2. Markdown to stdout; --plot writes the figure.
+
+`cost`: the paper's cell (water, V 0.488 m/s, walls in y as the default deck), field off/on x
+lubrication no/yes, --steps steps each, run one after the other --repeat times in
+alternating order; the loop time per step of each from LIGGGHTS' log, and the ratios.
+"""
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+import sweep  # noqa: E402  (read_table, steady_stress, run_name, default_binary)
+
+SCALED = dict(eta="0.02", ybound="periodic", lubrication="yes", t_run="20e-6", nout="1000")
+V_SCALED = 9.3
+SEEDS = (1, 2, 3)
+PHIS = (0.10, 0.20, 0.28, 0.32)
+
+
+def plan(sets):
+    """{case name: (V, vars)}"""
+    out = {}
+    for s in sets:
+        for seed in SEEDS:
+            if s == "phi":
+                for phi in PHIS:
+                    out[f"phi{phi:.2f}_s{seed}"] = (V_SCALED, dict(SCALED, phi=phi, seed=seed))
+            elif s == "nolub":
+                out[f"nolub0.28_s{seed}"] = (V_SCALED, dict(SCALED, phi=0.28, seed=seed,
+                                                           lubrication="no"))
+            elif s == "rate":
+                for f in (0.5, 2.0):
+                    out[f"rate{f:g}_0.28_s{seed}"] = (V_SCALED * f,
+                                                      dict(SCALED, phi=0.28, seed=seed))
+            elif s == "gap":
+                out[f"gap0.2_0.28_s{seed}"] = (V_SCALED, dict(SCALED, phi=0.28, seed=seed,
+                                                             lub_gap="0.2"))
+            elif s == "paper":
+                out[f"paper0.28_s{seed}"] = (0.488, dict(ybound="periodic", lubrication="yes",
+                                                         phi=0.28, seed=seed, t_run="50e-6",
+                                                         nout="1000"))
+            else:
+                raise SystemExit(f"unknown set {s!r} (phi, nolub, rate, gap, paper)")
+    return out
+
+
+def run_case(out, name, V, vars_, binary):
+    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out / name), "--V", f"{V:g}",
+           "--fields", "off", "--jobs", "1", "--report", "300", "--binary", binary]
+    cmd += [f"--var={k}={v}" for k, v in vars_.items()]
+    print("start", name, flush=True)
+    with open(out / f"{name}.sweep.txt", "a") as log:
+        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+    print("end  ", name, "rc", rc, flush=True)
+    return rc
+
+
+def einstein(phi):
+    return 1 + 2.5 * phi
+
+
+def krieger(phi, pm):
+    return (1 - phi / pm) ** (-2.5 * pm)
+
+
+def eilers(phi, pm=0.64):
+    return (1 + 1.25 * phi / (1 - phi / pm)) ** 2
+
+
+def case_result(out, name, V):
+    rdir = out / name / sweep.run_name("off", V)
+    if not (rdir / "done").exists():
+        return None
+    tab = sweep.read_table(rdir / "stress.txt")
+    r = {c: sweep.steady_stress(tab, column=f"v_{c}") for c in
+         ("tau_up", "tau_bulk", "tau_pv", "tau_sl")}
+    tau_fl = float(np.mean(tab["v_tau_fl"]))
+    meta = json.loads((rdir / "params.json").read_text())
+    log = (rdir / "log.liggghts").read_text(errors="replace")
+    m = re.search(r"MR particles \(phi ([0-9.eE+-]+)\)", log)
+    return dict(name=name, phi=float(m.group(1)) if m else float("nan"), V=V,
+                tau_fl=tau_fl, eta_wall=(r["tau_up"]["tau"] + tau_fl) / tau_fl,
+                eta_wall_err=r["tau_up"]["tau_err"] / tau_fl,
+                eta_bulk=r["tau_bulk"]["tau"] / tau_fl,
+                eta_bulk_err=r["tau_bulk"]["tau_err"] / tau_fl,
+                pv=r["tau_pv"]["tau"] / tau_fl, sl=r["tau_sl"]["tau"] / tau_fl,
+                t_cut=r["tau_bulk"]["t_transient"], vars=meta["vars"])
+
+
+def group_key(name):
+    return re.sub(r"_s\d+$", "", name)
+
+
+def table(out, sets, plot=None):
+    cases = plan(sets)
+    rows = [r for r in (case_result(out, n, V) for n, (V, _) in cases.items()) if r]
+    groups = {}
+    for r in rows:
+        groups.setdefault(group_key(r["name"]), []).append(r)
+    print("| case | phi | gamma_dot (1/s) | seeds | eta_r wall | eta_r bulk | of which pairs+kin "
+          "| stresslet | Einstein | KD 0.58 | KD 0.64 | Eilers |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    summary = []
+    for key, rs in groups.items():
+        phi = float(np.mean([r["phi"] for r in rs]))
+        n = len(rs)
+
+        def ms(k):
+            v = np.array([r[k] for r in rs])
+            return v.mean(), (v.std(ddof=1) / math.sqrt(n) if n > 1 else float("nan"))
+        w, we = ms("eta_wall")
+        b, be = ms("eta_bulk")
+        pv, _ = ms("pv")
+        sl, _ = ms("sl")
+        gd = rs[0]["V"] / float(rs[0]["vars"].get("Lz", 69.6e-6))
+        print(f"| {key} | {phi:.3f} | {gd:.3g} | {n} | {w:.3f} ± {we:.3f} | {b:.3f} ± {be:.3f} "
+              f"| {pv:.3f} | {sl:.3f} | {einstein(phi):.3f} | {krieger(phi, 0.58):.3f} | "
+              f"{krieger(phi, 0.64):.3f} | {eilers(phi):.3f} |")
+        summary.append(dict(key=key, phi=phi, wall=w, wall_err=we, bulk=b, bulk_err=be))
+    if plot and summary:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 4.2))
+        p = np.linspace(0, 0.45, 200)
+        ax.plot(p, einstein(p), "k:", label="Einstein 1 + 2.5φ")
+        ax.plot(p, krieger(p, 0.58), "C1--", label="Krieger–Dougherty φm 0.58")
+        ax.plot(p, krieger(p, 0.64), "C2--", label="Krieger–Dougherty φm 0.64")
+        ax.plot(p, eilers(p), "C4-.", label="Eilers φm 0.64")
+        for s, mk, lab in (("phi", "o", "lubrication, bulk"), ("nolub", "s", "no lubrication, bulk"),
+                           ("paper", "D", "lubrication, paper's water cell, bulk")):
+            pts = [x for x in summary if x["key"].startswith(s)]
+            if pts:
+                ax.errorbar([x["phi"] for x in pts], [x["bulk"] for x in pts],
+                            yerr=[x["bulk_err"] for x in pts], fmt=mk, color="C0" if s == "phi"
+                            else "C3", label=lab, capsize=3)
+        pts = [x for x in summary if x["key"].startswith("phi")]
+        if pts:
+            ax.errorbar([x["phi"] for x in pts], [x["wall"] for x in pts],
+                        yerr=[x["wall_err"] for x in pts], fmt="^", color="C5",
+                        label="lubrication, wall", capsize=3, mfc="none")
+        ax.set_xlabel("φ")
+        ax.set_ylabel("η_r")
+        ax.set_ylim(0.9, 6)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(plot, dpi=130)
+        print(f"\nfigure: {plot}")
+
+
+def cost(out, steps, repeat, binary):
+    out.mkdir(parents=True, exist_ok=True)
+    combos = [("off", "no"), ("off", "yes"), ("on", "no"), ("on", "yes")]
+    times = {c: [] for c in combos}
+    for rep in range(repeat):
+        order = combos if rep % 2 == 0 else combos[::-1]
+        for field, lub in order:
+            d = out / f"{field}_lub{lub}_r{rep}"
+            d.mkdir(exist_ok=True)
+            cmd = [binary, "-in", str(HERE / "in.shear_cell"), "-log", "log.liggghts",
+                   "-screen", "none", "-var", "V", "0.488", "-var", "field", field,
+                   "-var", "lubrication", lub, "-var", "mrdir", str(HERE),
+                   "-var", "t_run", f"{steps * 2e-10:.6g}", "-var", "python", sys.executable]
+            subprocess.run(cmd, cwd=d, check=True)
+            log = (d / "log.liggghts").read_text()
+            m = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", log)
+            t, n = float(m[-1][0]), int(m[-1][1])
+            times[(field, lub)].append(t / n)
+            print(f"field {field} lubrication {lub} rep {rep}: {t / n * 1e3:.3f} ms/step",
+                  flush=True)
+    print("\n| field | lubrication | ms/step (each repeat) | mean | ratio to no lubrication |")
+    print("|---|---|---|---|---|")
+    for field in ("off", "on"):
+        base = np.mean(times[(field, "no")])
+        for lub in ("no", "yes"):
+            t = times[(field, lub)]
+            print(f"| {field} | {lub} | {' '.join(f'{x * 1e3:.3f}' for x in t)} | "
+                  f"{np.mean(t) * 1e3:.3f} | {np.mean(t) / base:.3f} |")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=("run", "table", "cost"))
+    ap.add_argument("--out", default="study_lub")
+    ap.add_argument("--sets", default="phi,nolub,rate,gap,paper")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--plot")
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--binary", default=sweep.default_binary())
+    a = ap.parse_args(argv)
+    out = Path(a.out).resolve()
+    sets = a.sets.split(",")
+    if a.what == "run":
+        out.mkdir(parents=True, exist_ok=True)
+        cases = plan(sets)
+        with ThreadPoolExecutor(a.jobs) as ex:
+            rcs = list(ex.map(lambda kv: run_case(out, kv[0], kv[1][0], kv[1][1], a.binary),
+                              cases.items()))
+        print("failed:", [n for n, rc in zip(cases, rcs) if rc]) if any(rcs) else None
+        table(out, sets, a.plot)
+    elif a.what == "table":
+        table(out, sets, a.plot)
+    else:
+        cost(out, a.steps, a.repeat, a.binary)
+
+
+if __name__ == "__main__":
+    main()
