@@ -13,6 +13,7 @@ running, the MSER cut and the block averages), --jobs cases at a time. Sets:
   nolub  phi = 0.28, seeds 1 2 3, lubrication no (Faxen drag + contacts only)  (SCALED)
   rate   phi = 0.28, seeds 1 2 3, V/2 and 2V (St 0.1 and 0.4), lubrication yes (SCALED)
   gap    phi = 0.28, seeds 1 2 3, lubrication yes with cutoff_gap 0.2 (SCALED)
+  long   phi = 0.28, seed 1, cutoff_gap 0.5 and 0.2, 60 us = 8 strain units (SCALED)
   paper  phi = 0.28, seeds 1 2 3, the paper's water cell: eta 1e-3 Pa s, V 0.488 m/s,
          t_run 50 us, lubrication yes
 SCALED = eta 0.02 Pa s and V 9.3 m/s (gamma_dot 1.34e5 1/s): the paper's Stokes number
@@ -70,12 +71,17 @@ def plan(sets):
             elif s == "gap":
                 out[f"gap0.2_0.28_s{seed}"] = (V_SCALED, dict(SCALED, phi=0.28, seed=seed,
                                                              lub_gap="0.2"))
+            elif s == "long":
+                if seed == 1:  # one seed: 8 strain units, to see where the rise ends
+                    for g in ("0.5", "0.2"):
+                        out[f"long{g}_0.28_s{seed}"] = (V_SCALED, dict(
+                            SCALED, phi=0.28, seed=seed, lub_gap=g, t_run="60e-6"))
             elif s == "paper":
                 out[f"paper0.28_s{seed}"] = (0.488, dict(ybound="periodic", lubrication="yes",
                                                          phi=0.28, seed=seed, t_run="50e-6",
                                                          nout="1000"))
             else:
-                raise SystemExit(f"unknown set {s!r} (phi, nolub, rate, gap, paper)")
+                raise SystemExit(f"unknown set {s!r} (phi, nolub, rate, gap, long, paper)")
     return out
 
 
