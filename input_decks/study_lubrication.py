@@ -168,7 +168,8 @@ def table(out, sets, plot=None):
         ax.plot(p, krieger(p, 0.58), "C1--", label="Krieger–Dougherty φm 0.58")
         ax.plot(p, krieger(p, 0.64), "C2--", label="Krieger–Dougherty φm 0.64")
         ax.plot(p, eilers(p), "C4-.", label="Eilers φm 0.64")
-        for s, mk, lab in (("phi", "o", "lubrication, bulk"), ("nolub", "s", "no lubrication, bulk"),
+        for s, mk, lab in (("phi", "o", "lubrication, bulk"),
+                           ("nolub", "s", "no lubrication, bulk"),
                            ("paper", "D", "lubrication, paper's water cell, bulk")):
             pts = [x for x in summary if x["key"].startswith(s)]
             if pts:
