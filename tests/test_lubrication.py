@@ -312,24 +312,17 @@ def test_atom_style_without_radius(tmp_path):
     assert "mr/lubrication" in msg and "radius" in msg and "omega" in msg, run.output[-2000:]
 
 
-def test_units_not_si(tmp_path):
-    s = granular_header(box=BOX, boundary="f f f").replace("units           si",
-                                                          "units           cgs")
+@pytest.mark.parametrize("old,new,words", [
+    ("units           si", "units           cgs", ["units si"]),
+    ("communicate     single vel yes\n", "", ["communicate single vel yes"]),
+], ids=["units-not-si", "no-ghost-velocities"])
+def test_needs_si_units_and_ghost_velocities(tmp_path, old, new, words):
+    s = granular_header(box=BOX, boundary="f f f").replace(old, new)
     s += atoms_lines(two_spheres(9))
     s += f"pair_style mr/lubrication viscosity {ETA}\npair_coeff * *\nrun 0\n"
     run = run_lmp(s, tmp_path, check=False)
     msg = run.error_message()
-    assert "mr/lubrication" in msg and "units si" in msg, run.output[-2000:]
-
-
-def test_needs_ghost_velocities(tmp_path):
-    s = granular_header(box=BOX, boundary="f f f").replace("communicate     single vel yes\n",
-                                                          "")
-    s += atoms_lines(two_spheres(9))
-    s += f"pair_style mr/lubrication viscosity {ETA}\npair_coeff * *\nrun 0\n"
-    run = run_lmp(s, tmp_path, check=False)
-    msg = run.error_message()
-    assert "mr/lubrication" in msg and "communicate single vel yes" in msg, run.output[-2000:]
+    assert "mr/lubrication" in msg and all(w in msg for w in words), run.output[-2000:]
 
 
 # ---- the decks: -var lubrication, the bulk-stress columns of stress.txt ------------------------
