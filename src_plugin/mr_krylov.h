@@ -38,6 +38,18 @@ struct KrylovResult {
   KrylovResult() : applications(0), residual(0.0), converged(false), breakdown(false) {}
 };
 
+// Shared start of the solvers: sizes x to b and returns |b|; b = 0 gives x = 0, converged.
+inline double krylov_start(const Vec &b, Vec &x, const DotProduct &dot, KrylovResult &res)
+{
+  x.resize(b.size(), 0.0);
+  const double bnorm = std::sqrt(dot(b, b));
+  if (bnorm == 0.0) {
+    x.assign(b.size(), 0.0);
+    res.converged = true;
+  }
+  return bnorm;
+}
+
 // Preconditioned CG for symmetric positive definite A: A x = b from the start x
 // (warm start; x = 0 costs no application). inv_diag: diagonal preconditioner
 // (nullptr or empty: none). Stops at |r| <= tol |b| or after max_apply applications.
@@ -47,14 +59,9 @@ inline KrylovResult conjugate_gradient(const LinearOperator &A, const Vec &b, Ve
 {
   KrylovResult res;
   const size_t n = b.size();
-  x.resize(n, 0.0);
   const bool pre = inv_diag && !inv_diag->empty();
-  const double bnorm = std::sqrt(dot(b, b));
-  if (bnorm == 0.0) {
-    x.assign(n, 0.0);
-    res.converged = true;
-    return res;
-  }
+  const double bnorm = krylov_start(b, x, dot, res);
+  if (res.converged) return res;
   Vec r(b), z(n), p(n), Ap(n);
   if (dot(x, x) != 0.0) {
     A(x, Ap);
@@ -173,14 +180,9 @@ inline KrylovResult gmres(const LinearOperator &A, const Vec &b, Vec &x, int res
 {
   KrylovResult res;
   const size_t n = b.size();
-  x.resize(n, 0.0);
   const bool pre = inv_diag && !inv_diag->empty();
-  const double bnorm = std::sqrt(dot(b, b));
-  if (bnorm == 0.0) {
-    x.assign(n, 0.0);
-    res.converged = true;
-    return res;
-  }
+  const double bnorm = krylov_start(b, x, dot, res);
+  if (res.converged) return res;
   Vec r(b), w(n);
   std::vector<Vec> V;
   bool zero_start = dot(x, x) == 0.0;

@@ -12,12 +12,18 @@ import mrharness as conftest
 KERNEL_TESTS = Path(conftest.BINARY).parent / "mr_kernel_tests"
 
 
-def test_kernel_unit_tests():
-    if not KERNEL_TESTS.exists():
-        pytest.fail(f"{KERNEL_TESTS} not built: configure with -DMR_BUILD_TESTS=ON "
+def run_gtest(binary):
+    """Runs a GoogleTest binary built next to liggghts-mr; fails with its output."""
+    if not binary.exists():
+        pytest.fail(f"{binary} not built: configure with -DMR_BUILD_TESTS=ON "
                     "(needs GoogleTest, Debian package googletest) and build")
-    proc = subprocess.run([str(KERNEL_TESTS), "--gtest_brief=1", "--gtest_color=no"],
+    proc = subprocess.run([str(binary), "--gtest_brief=1", "--gtest_color=no"],
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, f"mr_kernel_tests failed ({proc.returncode}):\n{out[-20000:]}"
+    assert proc.returncode == 0, f"{binary.name} failed ({proc.returncode}):\n{out[-20000:]}"
     assert "PASSED" in out, out[-5000:]
+    return out
+
+
+def test_kernel_unit_tests():
+    run_gtest(KERNEL_TESTS)
