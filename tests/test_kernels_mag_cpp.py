@@ -13,4 +13,4 @@ TESTS = Path(conftest.BINARY).parent / "mr_farfield_krylov_tests"
 
 def test_farfield_krylov_unit_tests():
     out = run_gtest(TESTS)
-    assert "13 tests" in out, out[-5000:]
+    assert "15 tests" in out, out[-5000:]
