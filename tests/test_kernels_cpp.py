@@ -14,14 +14,19 @@ import mrharness as conftest
 BUILD = Path(conftest.BINARY).parent
 
 
-@pytest.mark.parametrize("name", ["mr_kernel_tests", "mr_solver_tests"])
-def test_kernel_unit_tests(name):
-    exe = BUILD / name
-    if not exe.exists():
-        pytest.fail(f"{exe} not built: configure with -DMR_BUILD_TESTS=ON "
+def run_gtest(binary):
+    """Runs a GoogleTest binary built next to liggghts-mr; fails with its output."""
+    if not binary.exists():
+        pytest.fail(f"{binary} not built: configure with -DMR_BUILD_TESTS=ON "
                     "(needs GoogleTest, Debian package googletest) and build")
-    proc = subprocess.run([str(exe), "--gtest_brief=1", "--gtest_color=no"],
+    proc = subprocess.run([str(binary), "--gtest_brief=1", "--gtest_color=no"],
                           capture_output=True, text=True, timeout=120)
     out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, f"{name} failed ({proc.returncode}):\n{out[-20000:]}"
+    assert proc.returncode == 0, f"{binary.name} failed ({proc.returncode}):\n{out[-20000:]}"
     assert "PASSED" in out, out[-5000:]
+    return out
+
+
+@pytest.mark.parametrize("name", ["mr_kernel_tests", "mr_solver_tests"])
+def test_kernel_unit_tests(name):
+    run_gtest(BUILD / name)

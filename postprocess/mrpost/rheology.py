@@ -1,13 +1,14 @@
 """Flow curves: steady stress per run, Bingham fit, off-state viscosity, Mason number, tau*.
 
-* Bingham fit tau = tau0 + eta0 * gamma_dot by weighted least squares
-  (``scipy.optimize.curve_fit`` with the per-point error bars as ``sigma``). With
+* Bingham fit tau = tau0 + eta0 * gamma_dot by weighted least squares (closed form, weights
+  1/tau_err^2): the one flow-curve fit of the project (the studies use it too). With
   ``absolute_sigma=True`` (default) the parameter covariance comes from the error bars
   themselves; chi^2/dof is reported so that inconsistent error bars are visible; with
-  ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given).
+  ``scale=True`` the covariance is scaled by chi^2/dof (as when no error bars are given),
+  with ``scale="birge"`` by max(1, chi^2/dof).
 * Off-state viscosity: eta_off from tau_off = eta_off * gamma_dot (weighted, through the
   origin), and the effective viscosity tau/gamma_dot of each point.
-* Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7) and relative stress
+* Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md) and relative stress
   tau* = tau_on / tau_off at the same shear rate, with propagated errors.
 """
 
@@ -17,14 +18,16 @@ import math
 import os
 import warnings
 from dataclasses import dataclass, asdict
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Union
 
 import numpy as np
 from scipy.optimize import curve_fit
 from scipy import stats as _sst
 
 from .constants import MU0, M_SAT, ETA_WATER
-from . import io as _io
+from .contract import (RunPoint, field_label, find_run_folders, find_sweep_csv, is_run_folder,
+                       param_lookup, read_params, read_sweep_csv, status_of)
+from .tables import read_ave_time
 from .stats import steady_state
 
 
@@ -74,58 +77,71 @@ class BinghamFit:
         return d
 
 
-def _line(g, a, b):
-    return a + b * g
-
-
-def _point_sigma(tau_err, ok):
-    """The per-point errors of the points kept (``ok``) for a weighted fit: NaN or zero
-    entries replaced by the median of the positive ones; None if there are none."""
+def _point_sigma(tau_err, ok, missing: str = "median"):
+    """The per-point errors of the points kept (``ok``) for a weighted fit, and the mask of
+    those used: NaN or non-positive entries replaced by the median of the positive ones
+    (``missing="median"``) or their points dropped (``missing="drop"``); (None, all) if there
+    are no positive errors."""
+    n = int(np.sum(ok))
     if tau_err is None:
-        return None
+        return None, np.ones(n, bool)
     e = np.asarray(tau_err, float)[ok]
     pos = np.isfinite(e) & (e > 0)
     if not pos.any():
-        return None
-    return np.where(pos, e, np.median(e[pos]))
+        if missing == "drop":
+            raise ValueError("fit: no point has a positive error bar")
+        return None, np.ones(n, bool)
+    if missing == "drop":
+        return e[pos], pos
+    if missing != "median":
+        raise ValueError(f"fit: missing={missing!r}, expected 'median' or 'drop'")
+    return np.where(pos, e, np.median(e[pos])), np.ones(n, bool)
 
 
-def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True, scale: bool = False) -> BinghamFit:
-    """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot.
+def bingham_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True,
+                scale: Union[bool, str] = False, missing: str = "median") -> BinghamFit:
+    """Weighted least-squares fit of tau = tau0 + eta0 * gamma_dot, the project's one flow-curve
+    fit (closed form: cov = (A^T W A)^-1, W = diag(1/tau_err^2)).
 
-    ``tau_err``: per-point standard errors (NaN/zero entries are replaced by the median of the
-    positive ones). Without errors the fit is unweighted and the covariance is estimated from
-    the residuals.
+    ``tau_err``: per-point standard errors; points whose error is NaN or not positive get the
+    median of the positive ones (``missing="median"``) or are left out (``missing="drop"``).
+    Covariance: from the error bars (``absolute_sigma``, default); ``scale=True`` multiplies
+    it by chi^2/dof, ``scale="birge"`` by max(1, chi^2/dof) (inflate only when the scatter
+    exceeds the error bars). Without errors the fit is unweighted and the covariance is
+    estimated from the residuals. Two points give the exact line with propagated errors.
     """
     g = np.asarray(gamma_dot, float)
     t = np.asarray(tau, float)
     ok = np.isfinite(g) & np.isfinite(t)
-    g, t = g[ok], t[ok]
+    sigma, use = _point_sigma(tau_err, ok, missing)
+    g, t = g[ok][use], t[ok][use]
     if len(g) < 2:
         raise ValueError(f"bingham_fit: need at least 2 points, got {len(g)}")
     if len(np.unique(g)) < 2:
         raise ValueError("bingham_fit: need at least 2 distinct shear rates")
-    sigma = _point_sigma(tau_err, ok)
     weighted = sigma is not None
-    # linear model: initial guess from unweighted polyfit
-    b0, a0 = np.polyfit(g, t, 1)
-    if len(g) == 2:
-        # exact line; propagate errors analytically
-        popt = np.array([a0, b0])
-        if sigma is not None:
-            J = np.array([[g[1] / (g[1] - g[0]), -g[0] / (g[1] - g[0])], [-1 / (g[1] - g[0]), 1 / (g[1] - g[0])]])
-            cov = J @ np.diag(sigma ** 2) @ J.T
-        else:
-            cov = np.full((2, 2), np.nan)
-        chi2 = 0.0
+    w = 1.0 / sigma ** 2 if weighted else np.ones_like(g)
+    A = np.column_stack([np.ones_like(g), g])
+    cov0 = np.linalg.inv(A.T @ (A * w[:, None]))
+    popt = cov0 @ (A.T @ (w * t))
+    r = t - A @ popt
+    chi2 = float(np.sum(w * r * r))
+    dof = len(g) - 2
+    red = chi2 / dof if dof > 0 else float("nan")
+    if dof == 0:
+        cov = cov0 if weighted else np.full((2, 2), np.nan)
+    elif not weighted or not absolute_sigma or scale is True:
+        cov = cov0 * red
+    elif scale == "birge":
+        cov = cov0 * max(1.0, red)
+    elif scale is False:
+        cov = cov0
     else:
-        use_abs = weighted and absolute_sigma and not scale
-        popt, cov = curve_fit(_line, g, t, p0=[a0, b0], sigma=sigma, absolute_sigma=use_abs)
-        r = t - _line(g, *popt)
-        chi2 = float(np.sum((r / sigma) ** 2)) if sigma is not None else float(np.sum(r ** 2))
+        raise ValueError(f"bingham_fit: scale={scale!r}, expected True, False or 'birge'")
     perr = np.sqrt(np.diag(cov))
-    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]), eta0_err=float(perr[1]),
-                      cov=np.asarray(cov, float), chi2=chi2, dof=len(g) - 2, n=len(g), weighted=weighted)
+    return BinghamFit(tau0=float(popt[0]), tau0_err=float(perr[0]), eta0=float(popt[1]),
+                      eta0_err=float(perr[1]), cov=np.asarray(cov, float), chi2=chi2, dof=dof,
+                      n=len(g), weighted=weighted)
 
 
 @dataclass
@@ -148,7 +164,7 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
     g, t = g[ok], t[ok]
     if len(g) < 1:
         raise ValueError("newtonian_fit: no points")
-    sigma = _point_sigma(tau_err, ok)
+    sigma, _ = _point_sigma(tau_err, ok)
     if len(g) == 1:
         eta = t[0] / g[0]
         err = (sigma[0] / g[0]) if sigma is not None else float("nan")
@@ -166,7 +182,7 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
 
 
 def mason_number(gamma_dot, eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0):
-    """Ma = eta_f gamma_dot / (mu0 mu_r M^2) (MODEL.md §7). M in A/m (default M_sat; the
+    """Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md). M in A/m (default M_sat; the
     paper's field gives M = 0.998 M_sat)."""
     return eta_f * np.asarray(gamma_dot, float) / (MU0 * mu_r * M * M)
 
@@ -189,17 +205,22 @@ def relative_stress(tau_on, tau_on_err, tau_off, tau_off_err):
 
 
 def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "time",
-                          stress_name: str = "stress.txt", **steady_kw) -> _io.RunPoint:
-    """Steady stress of one run folder (``params.json`` + ``stress.txt``)."""
+                          stress_name: str = "stress.txt", **steady_kw) -> RunPoint:
+    """Steady stress of one run folder (``params.json`` + ``stress.txt``) by the one estimator,
+    :func:`mrpost.stats.steady_state`; its status from :func:`mrpost.contract.status_of`
+    (``short`` when the table has too few rows for an estimate)."""
     folder = os.fspath(folder)
-    params = _io.read_params(folder)
-    table = _io.read_ave_time(os.path.join(folder, stress_name))
+    params = read_params(folder)
+    table = read_ave_time(os.path.join(folder, stress_name))
     y = table[column]
     t = table[time_column] if time_column in table else None
-    res = steady_state(y, t=t, **steady_kw)
-    V = _io.param_lookup(params, "V", "vwall", "v_wall", "wall_speed")
-    Lz = _io.param_lookup(params, "Lz", "gap", "h")
-    gd = _io.param_lookup(params, "gamma_dot", "gdot", "shear_rate")
+    try:
+        res = steady_state(y, t=t, **steady_kw)
+    except ValueError:  # too few samples
+        res = None
+    V = param_lookup(params, "V", "vwall", "v_wall", "wall_speed")
+    Lz = param_lookup(params, "Lz", "gap", "h")
+    gd = param_lookup(params, "gamma_dot", "gdot", "shear_rate")
     if not isinstance(gd, float) or not np.isfinite(gd):
         if "gdot" in table:
             gd = float(np.nanmean(table["gdot"]))
@@ -208,50 +229,60 @@ def point_from_run_folder(folder, column: str = "tau_up", time_column: str = "ti
         else:
             gd = float("nan")
     fld = None
-    for key in ("field", "field_on", "H_on"):
-        v = _io.param_lookup(params, key, default=None)
+    for key in ("field", "field_on", "H_on", "H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
+        v = param_lookup(params, key, default=None)
         if v is not None:
-            fld = _io._field_label(v)
+            fld = field_label(v)
             break
-    if fld is None:
-        for key in ("H", "Hext", "H_ext", "B", "Bext", "B_ext", "B0", "H0"):
-            v = _io.param_lookup(params, key, default=None)
-            if v is not None:
-                fld = _io._field_label(v)
-                break
-    if fld is None:
-        fld = "on"
-    status = "ok" if (res.converged and res.transient_ok) else "unconverged"
-    return _io.RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld,
-                        V=V if isinstance(V, float) else float("nan"),
-                        Lz=Lz if isinstance(Lz, float) else float("nan"), gamma_dot=float(gd),
-                        tau=res.mean, tau_err=res.err, n_blocks=res.n_blocks, t_transient=res.t_transient,
-                        status=status, params=params)
+    nan = float("nan")
+    return RunPoint(run=os.path.basename(os.path.normpath(folder)), field=fld or "on",
+                    V=V if isinstance(V, float) else nan,
+                    Lz=Lz if isinstance(Lz, float) else nan, gamma_dot=float(gd),
+                    tau=res.mean if res else nan, tau_err=res.err if res else nan,
+                    n_blocks=res.n_blocks if res else 0,
+                    t_transient=res.t_transient if res else nan,
+                    status=status_of(res), params=params)
 
 
-def collect_points(sources: Sequence, column: str = "tau_up", progress=None, **kw) -> List[_io.RunPoint]:
+#: statuses of a sweep row whose run folder holds a finished stress table to re-estimate
+_FINISHED = ("done", "unconverged", "short")
+
+
+def collect_points(sources: Sequence, column: str = "tau_up", progress=None,
+                   **kw) -> List[RunPoint]:
     """Flow-curve points from sweep CSVs, run folders or folders of run folders.
 
-    A folder holding a sweep CSV is read from the CSV (run folders below it then only add
-    their ``params.json``); otherwise each run folder is analysed with
-    :func:`point_from_run_folder`.
+    * a CSV file: its rows as written;
+    * a folder with a sweep CSV: the CSV is the plan (one point per row, failed and pending
+      rows as they are); every finished row whose run folder holds its stress table is
+      estimated again from that table with ``column`` (:func:`point_from_run_folder`), so the
+      value is the one estimator's and ``column`` is honoured;
+    * otherwise each run folder below the source is analysed with
+      :func:`point_from_run_folder`.
     """
-    pts: List[_io.RunPoint] = []
+    pts: List[RunPoint] = []
+    stress_name = kw.get("stress_name", "stress.txt")
     for src in sources:
         src = os.fspath(src)
         if os.path.isfile(src):
-            pts.extend(_io.read_sweep_csv(src))
+            pts.extend(read_sweep_csv(src))
             continue
-        csvp = _io.find_sweep_csv(src)
+        csvp = find_sweep_csv(src)
         if csvp is not None:
-            sub = _io.read_sweep_csv(csvp)
-            for p in sub:
+            rows = read_sweep_csv(csvp)
+            for i, p in enumerate(rows):
                 d = os.path.join(src, p.run)
-                if p.run and os.path.isdir(d):
-                    p.params = _io.read_params(d)
-            pts.extend(sub)
+                if p.status in _FINISHED and is_run_folder(d, stress_name):
+                    if progress:
+                        progress(f"[{i + 1}/{len(rows)}] {d}")
+                    q = point_from_run_folder(d, column=column, **kw)
+                    q.run, q.field = p.run, p.field or q.field
+                    p = q
+                elif p.run and os.path.isdir(d):
+                    p.params = read_params(d)
+                pts.append(p)
             continue
-        folders = _io.find_run_folders(src)
+        folders = find_run_folders(src, stress_name)
         if not folders:
             raise FileNotFoundError(f"{src}: neither a sweep CSV nor run folders (params.json + stress.txt)")
         for i, f in enumerate(folders):
@@ -263,8 +294,8 @@ def collect_points(sources: Sequence, column: str = "tau_up", progress=None, **k
 
 @dataclass
 class FlowCurve:
-    on: List[_io.RunPoint]
-    off: List[_io.RunPoint]
+    on: List[RunPoint]
+    off: List[RunPoint]
     fit_on: Optional[BinghamFit]
     fit_off: Optional[BinghamFit]
     newton_off: Optional[NewtonFit]
@@ -272,7 +303,7 @@ class FlowCurve:
     M: float
     mu_r: float
     pairs: List[dict]  # matched on/off points: gamma_dot, Ma, tau_star, tau_star_err
-    skipped: List[_io.RunPoint]
+    skipped: List[RunPoint]
 
     def to_dict(self) -> dict:
         def pl(ps):
@@ -289,12 +320,12 @@ def _arr(ps, name):
     return np.array([getattr(p, name) for p in ps], float)
 
 
-def flow_curve(points: Sequence[_io.RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
+def flow_curve(points: Sequence[RunPoint], eta_f: float = ETA_WATER, M: float = M_SAT, mu_r: float = 1.0,
                carrier: bool = False, absolute_sigma: bool = True, rtol: float = 1e-6) -> FlowCurve:
     """Analyse a set of steady points: Bingham fits on/off, off-state viscosity, Ma, tau*.
 
     ``carrier``: add the carrier's own stress eta_f*gamma_dot to every tau before fitting
-    (the wall contact stress leaves it out, MODEL.md §7).
+    (the wall contact stress leaves it out, doc/model.md §7).
     """
     good = [p for p in points if p.ok]
     skipped = [p for p in points if not p.ok]

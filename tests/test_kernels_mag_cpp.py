@@ -1,0 +1,16 @@
+"""Runs the GoogleTest unit tests of the far-field and Krylov kernels
+(tests/cpp/test_farfield_krylov.cpp; src_plugin/mr_farfield.h, mr_krylov.h,
+mr_moment_jacobian.h; doc/far_field.md): the cap and film-minus-sphere formulas against
+quadrature, CG/GMRES against dense solves, warm starts, Newton-Krylov against a fixed
+point. CMake builds them as `mr_farfield_krylov_tests` next to `liggghts-mr`."""
+from pathlib import Path
+
+import mrharness as conftest
+from test_kernels_cpp import run_gtest
+
+TESTS = Path(conftest.BINARY).parent / "mr_farfield_krylov_tests"
+
+
+def test_farfield_krylov_unit_tests():
+    out = run_gtest(TESTS)
+    assert "15 tests" in out, out[-5000:]
