@@ -5,6 +5,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
 #include "modify.h"
@@ -14,7 +15,10 @@
 #include "update.h"
 
 #include "mr_dipole.h"
+#include "mr_krylov.h"
+#include "mr_links.h"
 #include "mr_local_field.h"
+#include "mr_moment_jacobian.h"
 #include "pair_mr_dipole.h"
 
 using namespace LAMMPS_NS;
@@ -30,7 +34,9 @@ const int RESTART_VERSION = 1;  // files of 8 values (with the pair settings) re
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), mode_(MODE_EXTERNAL), demag_(false), tolerance_(1e-6),
-      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), solve_every_(1), have_moments_(false),
+      max_iter_(50), relax_(0.5), solver_(SOLVER_JACOBI), solve_every_(1), far_slab_(false),
+      ff_zlo_(0.0), ff_zhi_(0.0), applied_(MR::APPLIED_H), warned_applied_(false),
+      have_moments_(false),
       list_stale_(true), fix_moment_(0), list_(0), pair_(0), target_scale_(0.0),
       last_iterations_(0), last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
@@ -89,7 +95,38 @@ FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
       const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
       if (strcmp(m, "anderson") == 0) solver_ = SOLVER_ANDERSON;
       else if (strcmp(m, "jacobi") == 0) solver_ = SOLVER_JACOBI;
-      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'solver' (anderson, jacobi)", STYLE, m);
+      else if (strcmp(m, "krylov") == 0) solver_ = SOLVER_KRYLOV;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'solver' (anderson, jacobi, krylov)",
+                   STYLE, m);
+      iarg += 2;
+    } else if (strcmp(kw, "far_field") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "none") == 0) {
+        far_slab_ = false;
+        iarg += 2;
+      } else if (strcmp(m, "slab") == 0) {
+        const char *k1 = MR::value_of(lmp, STYLE, narg, arg, iarg, 2);
+        const char *v1 = MR::value_of(lmp, STYLE, narg, arg, iarg, 3);
+        const char *k2 = MR::value_of(lmp, STYLE, narg, arg, iarg, 4);
+        const char *v2 = MR::value_of(lmp, STYLE, narg, arg, iarg, 5);
+        if (strcmp(k1, "zlo") != 0 || strcmp(k2, "zhi") != 0)
+          MR_FAIL(lmp, "%s: far_field slab needs 'zlo Z0 zhi Z1' (the film's faces), got "
+                  "'%s %s %s %s'", STYLE, k1, v1, k2, v2);
+        ff_zlo_ = MR::parse_number(lmp, STYLE, "far_field slab zlo", v1);
+        ff_zhi_ = MR::parse_number(lmp, STYLE, "far_field slab zhi", v2);
+        if (!(ff_zhi_ > ff_zlo_))
+          MR_FAIL(lmp, "%s: far_field slab needs zlo < zhi, got zlo %g zhi %g", STYLE, ff_zlo_,
+                  ff_zhi_);
+        far_slab_ = true;
+        iarg += 6;
+      } else {
+        MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'far_field' (none, slab)", STYLE, m);
+      }
+    } else if (strcmp(kw, "applied") == 0) {
+      const char *m = MR::value_of(lmp, STYLE, narg, arg, iarg);
+      if (strcmp(m, "H") == 0) applied_ = MR::APPLIED_H;
+      else if (strcmp(m, "B") == 0) applied_ = MR::APPLIED_B;
+      else MR_FAIL(lmp, "%s: unknown value '%s' of keyword 'applied' (H, B)", STYLE, m);
       iarg += 2;
     } else if (strcmp(kw, "history") == 0) {
       const int depth = MR::parse_int(lmp, STYLE, kw, MR::value_of(lmp, STYLE, narg, arg, iarg));
@@ -172,6 +209,29 @@ void FixMRMagnetize::init()
     // newton setting, undoing mr/dipole's own newton-on list
     neighbor->requests[irequest]->occasional = 1;
   }
+  if (mode_ == MODE_EXTERNAL && applied_ == MR::APPLIED_B)
+    MR_FAIL(lmp, "%s: applied B needs mode local (in mode external no particle sees the "
+            "film's field)", STYLE);
+  if (mode_ == MODE_EXTERNAL && far_slab_)
+    MR_FAIL(lmp, "%s: far_field slab needs mode local", STYLE);
+  if (far_slab_) {
+    if (!domain->xperiodic)
+      MR_FAIL(lmp, "%s: far_field slab needs a box periodic in x (a laterally infinite film; "
+              "y periodic, or flat y walls as an approximation), got x non-periodic", STYLE);
+    if (domain->zperiodic)
+      MR_FAIL(lmp, "%s: far_field slab needs a box non-periodic in z (the film's faces are "
+              "normal to z), got z periodic", STYLE);
+  }
+  if ((far_slab_ || (mode_ == MODE_LOCAL && solver_ == SOLVER_KRYLOV)) &&
+      MR::magnetize_fixes(lmp).size() > 1)
+    MR_FAIL(lmp, "%s %s: far_field slab and solver krylov need a single mr/magnetize fix, "
+            "found %d", STYLE, id, (int)MR::magnetize_fixes(lmp).size());
+  if (mode_ == MODE_LOCAL && !far_slab_ && applied_ == MR::APPLIED_B && comm->me == 0 &&
+      !warned_applied_) {
+    warned_applied_ = true;
+    MR_WARN(lmp, "%s %s: applied B has no effect without far_field slab (the truncated sum "
+            "has no film field)", STYLE, id);
+  }
   have_moments_ = false;
 }
 
@@ -227,6 +287,10 @@ void FixMRMagnetize::pre_force(int)
 void FixMRMagnetize::evaluate_field()
 {
   for (int k = 0; k < 3; ++k) st_.H[k] = Harg_[k].finite_value(lmp, STYLE, FIELD[k]);
+  if (far_slab_ && (st_.H[0] != 0.0 || st_.H[1] != 0.0))
+    MR_FAIL(lmp, "%s: far_field slab needs the field along z (normal to the film's faces), got "
+            "(%g, %g, %g) A/m at step " BIGINT_FORMAT, STYLE, st_.H[0], st_.H[1], st_.H[2],
+            update->ntimestep);
 }
 
 void FixMRMagnetize::update_moments(bool force)
@@ -305,8 +369,14 @@ double FixMRMagnetize::local_sweep()
   const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh, list_->firstneigh,
                                   NEIGHMASK};
   double loc[2], glob[2];
+  std::vector<double> dHz;
+  if (far_slab_) {  // the film's term from the current moments' Ms
+    std::vector<double> v;
+    moments_to_vector(v);
+    far_field_offsets(film_Ms(v), dHz);
+  }
   MR::local_targets(atoms, lists, atom->mask, groupbit, 0.5 * pair_->cutoff_factor(), curve_,
-                    demag_, st_.H, &newmom_[0], loc[0], loc[1]);
+                    demag_, st_.H, &newmom_[0], loc[0], loc[1], far_slab_ ? &dHz[0] : 0);
   MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_MAX, world);
   target_scale_ = glob[1];
   if (glob[1] == 0.0) return glob[0] == 0.0 ? 0.0 : HUGE_VAL;
@@ -357,6 +427,13 @@ void FixMRMagnetize::solve_local()
     list_stale_ = false;
   }
 
+  if (far_slab_) check_film();
+  if (solver_ == SOLVER_KRYLOV) {
+    solve_krylov();
+    have_moments_ = true;
+    return;
+  }
+
   double res = 0.0;
   int it = 0;
   bool diverged = false;
@@ -403,6 +480,198 @@ void FixMRMagnetize::solve_local()
               max_iter_, update->ntimestep, res, tolerance_, id);
   }
   have_moments_ = true;
+}
+
+// ---- far field (doc/far_field.md) ---------------------------------------------------
+
+void FixMRMagnetize::moments_to_vector(std::vector<double> &v) const
+{
+  double **mom = fix_moment_->array_atom;
+  const int *mask = atom->mask;
+  v.assign(3 * atom->nlocal, 0.0);
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; ++k) v[3 * i + k] = mom[i][k];
+}
+
+void FixMRMagnetize::vector_to_moments(const std::vector<double> &v)
+{
+  double **mom = fix_moment_->array_atom;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; ++k) mom[i][k] = v[3 * i + k];
+  fix_moment_->do_forward_comm();
+}
+
+double FixMRMagnetize::film_Ms(const std::vector<double> &v) const
+{
+  double loc = 0.0, glob = 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) loc += v[3 * i + 2];
+  MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE, MPI_SUM, world);
+  return MR::farfield_Ms(glob, domain->xprd, domain->yprd, ff_zlo_, ff_zhi_);
+}
+
+// The cutoff sphere of the truncated sum: the pair's cutoff_factor (R_i + R_j)/2 at equal
+// radii (check_film requires them).
+double FixMRMagnetize::far_rc() const
+{
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (mask[i] & groupbit) return pair_->cutoff_factor() * atom->radius[i];
+  return 0.0;
+}
+
+void FixMRMagnetize::far_field_offsets(double Ms, std::vector<double> &dHz) const
+{
+  const int *mask = atom->mask;
+  const double rc = far_rc();
+  dHz.assign(atom->nlocal + 1, 0.0);
+  for (int i = 0; i < atom->nlocal; ++i)
+    if (mask[i] & groupbit)
+      dHz[i] = MR::farfield_term(applied_, Ms, atom->x[i][2], ff_zlo_, ff_zhi_, rc);
+}
+
+// Every magnetic centre inside the film, equal magnetic radii (one cutoff sphere).
+void FixMRMagnetize::check_film()
+{
+  const int *mask = atom->mask;
+  double loc[3] = {0.0, -HUGE_VAL, -HUGE_VAL}, glob[3];  // outside count, max R, max -R
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    if (!MR::farfield_inside(atom->x[i][2], ff_zlo_, ff_zhi_)) loc[0] += 1.0;
+    loc[1] = std::fmax(loc[1], atom->radius[i]);
+    loc[2] = std::fmax(loc[2], -atom->radius[i]);
+  }
+  MPI_Allreduce(&loc[0], &glob[0], 1, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&loc[1], &glob[1], 2, MPI_DOUBLE, MPI_MAX, world);
+  if (glob[0] > 0.0)
+    MR_FAIL(lmp, "%s %s: far_field slab: %d magnetic particle centres outside the film zlo %g "
+            "zhi %g at step " BIGINT_FORMAT, STYLE, id, (int)glob[0], ff_zlo_, ff_zhi_,
+            update->ntimestep);
+  if (glob[1] + glob[2] > 1e-12 * glob[1])
+    MR_FAIL(lmp, "%s %s: far_field slab needs equal radii of the magnetic particles (one "
+            "cutoff sphere), got %g to %g", STYLE, id, -glob[2], glob[1]);
+}
+
+// ---- solver krylov (doc/far_field.md, "Solvers") ------------------------------------
+
+double FixMRMagnetize::global_dot(const std::vector<double> &a,
+                                  const std::vector<double> &b) const
+{
+  double loc = MR::serial_dot(a, b), glob = 0.0;
+  MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE, MPI_SUM, world);
+  return glob;
+}
+
+// T v: the field of the moments v (no H0) at each magnetic atom, through the moment
+// array and its ghosts (the caller restores the moments), plus the far-field term of Ms(v).
+void FixMRMagnetize::apply_T(const std::vector<double> &v, std::vector<double> &Tv)
+{
+  vector_to_moments(v);
+  const MR::DipoleAtoms atoms = {atom->x, atom->radius, fix_moment_->array_atom};
+  const int *mask = atom->mask;
+  const double zero[3] = {0.0, 0.0, 0.0}, half_cutf = 0.5 * pair_->cutoff_factor();
+  Tv.assign(v.size(), 0.0);
+  for (int ii = 0; ii < list_->inum; ++ii) {
+    const int i = list_->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    MR::local_field(atoms, i, list_->firstneigh[i], list_->numneigh[i], NEIGHMASK, half_cutf,
+                    zero, &Tv[3 * i]);
+  }
+  if (far_slab_) {
+    std::vector<double> dHz;
+    far_field_offsets(film_Ms(v), dHz);
+    for (int i = 0; i < atom->nlocal; ++i) Tv[3 * i + 2] += dHz[i];
+  }
+}
+
+void FixMRMagnetize::solve_krylov()
+{
+  const int nlocal = atom->nlocal, *mask = atom->mask;
+  const double *radius = atom->radius;
+  std::vector<double> m, H0(3 * nlocal, 0.0);
+  moments_to_vector(m);
+  for (int i = 0; i < nlocal; ++i)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; ++k) H0[3 * i + k] = st_.H[k];
+  const MR::DotProduct dot = [this](const MR::Vec &a, const MR::Vec &b) {
+    return global_dot(a, b);
+  };
+  const MR::LinearOperator T = [this](const MR::Vec &v, MR::Vec &y) { apply_T(v, y); };
+  const int restart = 30;
+  int applications = 0;
+  double res = 0.0;
+  bool converged = false, breakdown = false;
+  if (curve_.kind == MR::CURVE_LINEAR) {
+    // (diag(1/alpha) - T) m = H0, alpha = chi_eff V; atoms outside the group: identity
+    const double chi = curve_.chi, chi_eff = demag_ ? chi / (1.0 + chi / 3.0) : chi;
+    std::vector<double> alpha(3 * nlocal, 1.0);
+    for (int i = 0; i < nlocal; ++i)
+      if (mask[i] & groupbit)
+        for (int k = 0; k < 3; ++k)
+          alpha[3 * i + k] = chi_eff * MR::FOUR_THIRDS_PI * radius[i] * radius[i] * radius[i];
+    const MR::LinearOperator A = [&](const MR::Vec &v, MR::Vec &y) {
+      apply_T(v, y);
+      for (int i = 0; i < nlocal; ++i)
+        for (int k = 0; k < 3; ++k) {
+          const int q = 3 * i + k;
+          y[q] = (mask[i] & groupbit) ? v[q] / alpha[q] - y[q] : v[q];
+        }
+    };
+    if (chi_eff == 0.0) {
+      m.assign(3 * nlocal, 0.0);
+      converged = true;
+    } else {
+      // far field: A nonsymmetric (GMRES); without it symmetric (CG)
+      const MR::KrylovResult r =
+          far_slab_ ? MR::gmres(A, H0, m, restart, tolerance_, max_iter_, dot, &alpha)
+                    : MR::conjugate_gradient(A, H0, m, tolerance_, max_iter_, dot, &alpha);
+      applications = r.applications;
+      res = r.residual;
+      converged = r.converged;
+      breakdown = r.breakdown;
+    }
+  } else {
+    const MR::MomentCurve g = [&](int i, const double *H, double *mi, double *J) {
+      if (!(mask[i] & groupbit)) {
+        for (int k = 0; k < 3; ++k) mi[k] = 0.0;
+        for (int k = 0; k < 9; ++k) J[k] = 0.0;
+        return;
+      }
+      MR::moment_and_jacobian(curve_, demag_, radius[i], H, mi, J);
+    };
+    const MR::NewtonKrylovResult r =
+        MR::newton_krylov(T, H0, g, m, tolerance_, max_iter_, restart, dot);
+    applications = r.applications;
+    res = r.residual;
+    converged = r.converged;
+    breakdown = !(res == res) || res > 1e3;
+  }
+  last_iterations_ = applications;
+  last_residual_ = res;
+  if (breakdown) {
+    // the point-dipole polarization catastrophe: 1/alpha - T not positive definite
+    ++n_diverged_;
+    set_external_moments();
+    fix_moment_->do_forward_comm();
+    if (comm->me == 0 && n_diverged_ == 1)
+      MR_WARN(lmp, "%s %s: solver krylov: the mutual-induction system has no bounded solution "
+              "at step " BIGINT_FORMAT " (residual %g after %d field evaluations): point dipoles "
+              "in contact polarize without bound at this susceptibility. Use demag sphere; "
+              "moments reset to the external-field values (further cases in f_%s[6])",
+              STYLE, id, update->ntimestep, res, applications, id);
+    return;
+  }
+  vector_to_moments(m);
+  st_.moments_step = update->ntimestep;
+  if (!converged) {
+    ++n_unconverged_;
+    if (comm->me == 0 && n_unconverged_ == 1)
+      MR_WARN(lmp, "%s %s: solver krylov reached max_iter %d field evaluations at step "
+              BIGINT_FORMAT " with residual %g > tolerance %g (further cases counted in "
+              "f_%s[6])", STYLE, id, max_iter_, update->ntimestep, res, tolerance_, id);
+  }
 }
 
 double FixMRMagnetize::compute_vector(int n)

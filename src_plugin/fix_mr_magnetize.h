@@ -15,6 +15,7 @@ FixStyle(mr/magnetize,FixMRMagnetize)
 #include "fix.h"
 #include "mr_anderson.h"
 #include "mr_args.h"
+#include "mr_farfield.h"
 #include "mr_links.h"
 #include "mr_magnetization.h"
 
@@ -42,7 +43,7 @@ class FixMRMagnetize : public Fix {
 
  private:
   enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
-  enum Solver { SOLVER_JACOBI = 0, SOLVER_ANDERSON = 1 };
+  enum Solver { SOLVER_JACOBI = 0, SOLVER_ANDERSON = 1, SOLVER_KRYLOV = 2 };
 
   MR::MagnetizationCurve curve_;
   int mode_;
@@ -52,6 +53,10 @@ class FixMRMagnetize : public Fix {
   double relax_;
   int solver_;
   int solve_every_;              // mode local: solve every this many steps
+  bool far_slab_;                // far_field slab (doc/far_field.md)
+  double ff_zlo_, ff_zhi_;       // the film's faces
+  MR::AppliedKind applied_;      // applied H (default) or B
+  bool warned_applied_;
 
   MR::ScalarArg Harg_[3];
   MR::MagneticState st_;  // published: field this step, direction, moments' step
@@ -78,6 +83,18 @@ class FixMRMagnetize : public Fix {
   double local_sweep();
   void apply_sweep();
   void check_group_overlap();
+  // far field: Ms of the moments v (3 per local atom; all ranks), the film's checks
+  double film_Ms(const std::vector<double> &v) const;
+  double far_rc() const;
+  void check_film();
+  void far_field_offsets(double Ms, std::vector<double> &dHz) const;
+  // solver krylov: T v (the truncated sum and the far-field term, no H0; ghost
+  // communication inside), the global dot product and the solve
+  void apply_T(const std::vector<double> &v, std::vector<double> &Tv);
+  double global_dot(const std::vector<double> &a, const std::vector<double> &b) const;
+  void solve_krylov();
+  void moments_to_vector(std::vector<double> &v) const;
+  void vector_to_moments(const std::vector<double> &v);
 };
 
 }  // namespace LAMMPS_NS

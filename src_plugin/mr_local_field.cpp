@@ -36,14 +36,16 @@ double induced_moment(const MagnetizationCurve &curve, bool demag, double r, con
 
 void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask, int groupbit,
                    double half_cutf, const MagnetizationCurve &curve, bool demag,
-                   const double *H0, double *target, double &dmax, double &mmax)
+                   const double *H0, double *target, double &dmax, double &mmax,
+                   const double *dHz)
 {
   dmax = mmax = 0.0;
   for (int ii = 0; ii < l.inum; ++ii) {
     const int i = l.ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     double H[3];
-    local_field(a, i, l.firstneigh[i], l.numneigh[i], l.neighmask, half_cutf, H0, H);
+    const double H0i[3] = {H0[0], H0[1], H0[2] + (dHz ? dHz[i] : 0.0)};
+    local_field(a, i, l.firstneigh[i], l.numneigh[i], l.neighmask, half_cutf, H0i, H);
     double *t = target + 3 * i;
     const double mu = induced_moment(curve, demag, a.radius[i], H, t);
     const double *mi = a.mom[i];

@@ -39,9 +39,11 @@ double induced_moment(const MagnetizationCurve &curve, bool demag, double R, con
 // One Jacobi sweep: the target moments (3 per atom index, into target) of the atoms of
 // the lists in the group (mask & groupbit), from the current moments. dmax: largest
 // |target - m|, mmax: largest |target| (this rank's atoms).
+// dHz (optional, per atom index): a z field added to H0 at each atom (the far-field term).
 void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask, int groupbit,
                    double half_cutf, const MagnetizationCurve &curve, bool demag,
-                   const double *H0, double *target, double &dmax, double &mmax);
+                   const double *H0, double *target, double &dmax, double &mmax,
+                   const double *dHz = 0);
 
 }  // namespace MR
 
