@@ -18,6 +18,7 @@ PAIR = ("pair_style hybrid/overlay gran model hertz tangential history mr/dipole
 FAXEN = ("fix drag all mr/faxen viscosity 1e-3 couette zlo -20e-6 zhi 20e-6 "
          "vlo 0.1 0 0 vhi 0 0 0")
 COUETTE = "couette zlo -20e-6 zhi 20e-6 vlo 0.1 0 0 vhi 0 0 0"
+FF_SLAB = "far_field slab zlo -2e-5 zhi 2e-5"
 
 
 def granular(pair=PAIR, fixes=(FIELD, FAXEN), pre="", nsteps=2):
@@ -190,6 +191,36 @@ CASES = [
      ["mr/dipole", "pair_coeff", "'6'"]),
     ("pair-atomic-torque-yes", atomic("pair_style mr/dipole torque yes\npair_coeff * *", [FIELD]),
      ["mr/dipole", "radius"]),
+    # ---- fix mr/magnetize far_field, applied, solver krylov (doc/far_field.md)
+    ("magnetize-slab-x-not-periodic",
+     magnetize(f"field 0 0 7957.747 mode local {FF_SLAB}").replace(
+         "boundary        p p f", "boundary        f p f"),
+     ["mr/magnetize", "far_field slab", "periodic in x"]),
+    ("magnetize-slab-z-periodic",
+     magnetize(f"field 0 0 7957.747 mode local {FF_SLAB}").replace(
+         "boundary        p p f", "boundary        p p p"),
+     ["mr/magnetize", "far_field slab", "z periodic"]),
+    ("magnetize-slab-field-not-normal", magnetize(f"field 1000 0 7957.747 mode local {FF_SLAB}"),
+     ["mr/magnetize", "far_field slab", "along z", "(1000, 0, 7957.75)"]),
+    ("magnetize-slab-mode-external", magnetize(f"field 0 0 7957.747 {FF_SLAB}"),
+     ["mr/magnetize", "far_field slab", "mode local"]),
+    ("magnetize-applied-B-mode-external", magnetize("field 0 0 7957.747 applied B"),
+     ["mr/magnetize", "applied B", "mode local"]),
+    ("magnetize-applied-unknown", magnetize("field 0 0 7957.747 mode local applied M"),
+     ["mr/magnetize", "applied", "'M'"]),
+    ("magnetize-far-field-unknown", magnetize("field 0 0 7957.747 mode local far_field sphere"),
+     ["mr/magnetize", "far_field", "'sphere'"]),
+    ("magnetize-slab-without-zlo",
+     magnetize("field 0 0 7957.747 mode local far_field slab 0 1 2 3"),
+     ["mr/magnetize", "far_field slab", "zlo Z0 zhi Z1", "0 1 2 3"]),
+    ("magnetize-slab-zlo-above-zhi",
+     magnetize("field 0 0 7957.747 mode local far_field slab zlo 1e-5 zhi -1e-5"),
+     ["mr/magnetize", "zlo < zhi", "1e-05"]),
+    ("magnetize-slab-centre-outside",
+     magnetize("field 0 0 7957.747 mode local far_field slab zlo 0 zhi 2e-5"),
+     ["mr/magnetize", "1 magnetic particle", "outside the film"]),
+    ("magnetize-solver-unknown-krylov", magnetize("field 0 0 7957.747 mode local solver gmres"),
+     ["mr/magnetize", "solver", "'gmres'", "krylov"]),
 ]
 
 
