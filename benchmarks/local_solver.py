@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""Sweeps per step of fix mr/magnetize mode local, Jacobi against Anderson, on the 28 %
-suspension of benchmarks/mrbench.py (sweep counts do not depend on the machine's load).
+"""Sweeps per step of fix mr/magnetize mode local, Jacobi against Anderson and Krylov
+(field evaluations), on the 28 % suspension of benchmarks/mrbench.py (the counts do not
+depend on the machine's load).
 
     MR_LIGGGHTS=build/liggghts-mr /usr/bin/python3 benchmarks/local_solver.py [--steps 20]
 
@@ -19,6 +20,11 @@ CASES = [
     "model linear 5 solver anderson max_iter 300 tolerance 1e-10",
     "solver jacobi max_iter 200",
     "solver anderson max_iter 200",
+    # the physical model (demag sphere): Jacobi against solver krylov (doc/far_field.md)
+    "demag sphere solver jacobi max_iter 200",
+    "demag sphere solver krylov max_iter 200",
+    "model linear 1000 demag sphere solver jacobi max_iter 300 tolerance 1e-10",
+    "model linear 1000 demag sphere solver krylov max_iter 300 tolerance 1e-10",
 ]
 
 
