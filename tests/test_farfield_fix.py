@@ -85,7 +85,9 @@ def test_three_domain_newton_krylov(binary, tmp_path, film):
 
 @pytest.mark.parametrize("opts", [
     f"model linear {CHI} demag sphere applied B solver krylov tolerance 1e-12 max_iter 400",
-    "model three_domain demag sphere applied B solver krylov tolerance 1e-12 max_iter 200"])
+    "model three_domain demag sphere applied B solver krylov tolerance 1e-12 max_iter 200",
+    f"model linear {CHI} demag sphere applied B solver jacobi relax 0.7 tolerance 1e-13 "
+    "max_iter 500"])
 def test_np1_equals_np2(binary, have_mpirun, tmp_path, film, opts):
     if not have_mpirun:
         pytest.fail("mpirun not found: the parallel check needs it")
