@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Sweeps per step of fix mr/magnetize mode local, Jacobi against Anderson, on the 28 %
-suspension of benchmarks/mrbench.py, run by the project's deck in.shear_cell (sweep counts
-do not depend on the machine's load).
+"""Sweeps per step of fix mr/magnetize mode local, Jacobi against Anderson and Krylov
+(field evaluations), on the 28 % suspension of benchmarks/mrbench.py, run by the project's
+deck in.shear_cell (the counts do not depend on the machine's load).
 
     MR_LIGGGHTS=build/liggghts-mr .venv/bin/python benchmarks/local_solver.py [--steps 20]
 
@@ -19,6 +19,11 @@ CASES = [   # in.shear_cell -var settings of the local solve
     dict(model="linear 5", solver="anderson", max_iter=300, tolerance=1e-10),
     dict(solver="jacobi", max_iter=200),
     dict(solver="anderson", max_iter=200),
+    # the physical model (demag sphere): Jacobi against solver krylov (doc/far_field.md)
+    dict(demag="sphere", solver="jacobi", max_iter=200),
+    dict(demag="sphere", solver="krylov", max_iter=200),
+    dict(model="linear 1000", demag="sphere", solver="jacobi", max_iter=300, tolerance=1e-10),
+    dict(model="linear 1000", demag="sphere", solver="krylov", max_iter=300, tolerance=1e-10),
 ]
 
 
