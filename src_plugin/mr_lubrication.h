@@ -62,8 +62,8 @@ struct LubricationCoeffs {
   double cn, ct, alpha_i, alpha_j, kr;
 };
 
-// The parts of the coefficients that depend on the radii only (a pair loop over equal
-// spheres computes them once): cn = n1/xe + n2 L, ct = t L, kr = r L, L = ln(1/xe),
+// The parts of the coefficients that depend on the radii only (a pair loop computes them
+// once per pair of radii): cn = n1/xe + n2 L, ct = t L, kr = r L, L = ln(1/xe),
 // xe = max(xi, g_min).
 struct LubricationPrefactors {
   double n1, n2, t, alpha_i, alpha_j, r, g_min;
@@ -88,15 +88,24 @@ inline void lubrication_prefactors(const LubricationSettings &s, double ai, doub
   if (s.rotation) p.r = 8.0 * PI * s.eta * ai * ai * ai * jo::g2_YC(b) - t * ai_ * ai_;
 }
 
-inline void lubrication_coeffs(const LubricationPrefactors &p, double xi, LubricationCoeffs &c)
+// The regularised gap xe = max(xi, g_min); a pair loop computes 1/xe and ln(1/xe) of all
+// pairs in range first (independent iterations), then the coefficients from them.
+inline double regularised_gap(double xi, double g_min) { return xi > g_min ? xi : g_min; }
+
+inline void lubrication_coeffs(const LubricationPrefactors &p, double inv_xe, double L,
+                               LubricationCoeffs &c)
 {
-  const double xe = xi > p.g_min ? xi : p.g_min;
-  const double L = -std::log(xe);
-  c.cn = p.n1 / xe + p.n2 * L;
+  c.cn = p.n1 * inv_xe + p.n2 * L;
   c.ct = p.t * L;
   c.alpha_i = p.alpha_i;
   c.alpha_j = p.alpha_j;
   c.kr = p.r * L;
+}
+
+inline void lubrication_coeffs(const LubricationPrefactors &p, double xi, LubricationCoeffs &c)
+{
+  const double xe = regularised_gap(xi, p.g_min);
+  lubrication_coeffs(p, 1.0 / xe, -std::log(xe), c);
 }
 
 inline void lubrication_coeffs(const LubricationSettings &s, double ai, double aj, double xi,

@@ -115,6 +115,7 @@ void PairMRLubrication::init_style()
   set_type_properties();
   check_stability();
   widen_ghost_shell();
+  set_type_prefactors();
 }
 
 // LIGGGHTS' granular communication sends as ghosts only the atoms j within
@@ -225,6 +226,26 @@ void PairMRLubrication::check_radii()
             "start a new 'run' after inserting or growing particles", STYLE);
 }
 
+// Prefactors of each pair of types whose atoms all have one radius (the usual case: no
+// recomputation when a list mixes MR and wall spheres); trad_[t] is that radius, or -1.
+void PairMRLubrication::set_type_prefactors()
+{
+  const int n = atom->ntypes;
+  trad_.assign(n + 1, -1.0);
+  for (int t = 1; t <= n; ++t)
+    if (minrad_[t] > 0.0 && minrad_[t] == maxrad_[t]) trad_[t] = maxrad_[t];
+  ptab_.assign((n + 1) * (n + 1), MR::LubricationPrefactors());
+  for (int i = 1; i <= n; ++i)
+    for (int j = 1; j <= n; ++j)
+      if (trad_[i] > 0.0 && trad_[j] > 0.0)
+        MR::lubrication_prefactors(s_, trad_[i], trad_[j], ptab_[i * (n + 1) + j]);
+}
+
+// Per atom i, three passes over its neighbours: (1) the squared-distance test, without a
+// branch, collecting the partners in range (about half of the list entries: a branch
+// there is mispredicted half the time); (2) 1/r, 1/xe and ln(1/xe) of those, independent
+// iterations whose sqrt, divisions and log overlap; (3) the coefficients, forces, torques.
+// Measured on the shear cell: doc/pair_mr_lubrication.md, "Cost".
 void PairMRLubrication::compute(int eflag, int vflag)
 {
   if (eflag || vflag) ev_setup(eflag, vflag);
@@ -237,39 +258,83 @@ void PairMRLubrication::compute(int eflag, int vflag)
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
-  const double gcut = 1.0 + 0.5 * s_.g_max;
+  const double gcut = 1.0 + 0.5 * s_.g_max, g_min = s_.g_min;
+  const int nt1 = atom->ntypes + 1;
+  const double *trad = &trad_[0];
+  // no energy; the global virial is summed here (as ev_tally_xyz would), the per-atom one
+  // goes through ev_tally_xyz
+  const bool vatom = evflag && vflag_atom, vglobal = evflag && vflag_global && !vatom;
+  double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
 
-  // prefactors of the last pair of radii: recomputed only when they change
+  // prefactors of the last pair of radii outside the type table: recomputed when they change
   double ai_c = -1.0, aj_c = -1.0;
-  MR::LubricationPrefactors p = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  MR::LubricationPrefactors pc = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    const double ai = radius[i];
+    if (static_cast<int>(bj_.size()) < jnum) {
+      bj_.resize(jnum), brsq_.resize(jnum), binv_r_.resize(jnum);
+      binv_xe_.resize(jnum), bL_.resize(jnum);
+    }
+    int *bj = bj_.data();
+    double *brsq = brsq_.data(), *binv_r = binv_r_.data(), *binv_xe = binv_xe_.data();
+    double *bL = bL_.data();
+    const int ti = type[i];
+    const double ai = radius[i], xi0 = x[i][0], xi1 = x[i][1], xi2 = x[i][2];
+
+    int m = 0;
     for (int jj = 0; jj < jnum; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double del[3] = {x[i][0] - x[j][0], x[i][1] - x[j][1], x[i][2] - x[j][2]};
-      const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-      const double aj = radius[j], rc = (ai + aj) * gcut;
-      if (rsq >= rc * rc || rsq == 0.0) continue;
-      if (!setflag[type[i]][type[j]] && !setflag[type[j]][type[i]]) continue;
-      if (ai != ai_c || aj != aj_c) {
-        MR::lubrication_prefactors(s_, ai, aj, p);
-        ai_c = ai, aj_c = aj;
+      const double d0 = xi0 - x[j][0], d1 = xi1 - x[j][1], d2 = xi2 - x[j][2];
+      const double rsq = d0 * d0 + d1 * d1 + d2 * d2;
+      const double rc = (ai + radius[j]) * gcut;
+      bj[m] = j, brsq[m] = rsq;
+      m += (rsq < rc * rc) & (rsq != 0.0);
+    }
+    for (int k = 0; k < m; ++k) {
+      const double r = std::sqrt(brsq[k]);
+      const double xe = MR::regularised_gap(MR::reduced_gap(r, ai, radius[bj[k]]), g_min);
+      const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
+      binv_r[k] = xe * inv, binv_xe[k] = r * inv, bL[k] = -std::log(xe);
+    }
+
+    const int *set_i = setflag[ti];
+    const MR::LubricationPrefactors *prow = &ptab_[ti * nt1];
+    for (int k = 0; k < m; ++k) {
+      const int j = bj[k], tj = type[j];
+      if (!set_i[tj] && !setflag[tj][ti]) continue;
+      const double aj = radius[j];
+      const MR::LubricationPrefactors *p = prow + tj;
+      if (ai != trad[ti] || aj != trad[tj]) {
+        if (ai != ai_c || aj != aj_c) {
+          MR::lubrication_prefactors(s_, ai, aj, pc);
+          ai_c = ai, aj_c = aj;
+        }
+        p = &pc;
       }
-      const double r = std::sqrt(rsq), rinv = 1.0 / r;
+      const double del[3] = {xi0 - x[j][0], xi1 - x[j][1], xi2 - x[j][2]};
+      const double rinv = binv_r[k];
       const double n[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // from i to j
       MR::LubricationCoeffs c;
-      MR::lubrication_coeffs(p, MR::reduced_gap(r, ai, aj), c);
+      MR::lubrication_coeffs(*p, binv_xe[k], bL[k], c);
       double Fi[3], Ti[3], Tj[3];
       MR::lubrication_pair(c, n, v[i], v[j], omega[i], omega[j], Fi, Ti, Tj);
-      for (int k = 0; k < 3; ++k) f[i][k] += Fi[k], torque[i][k] += Ti[k];
-      if (newton_pair || j < nlocal)
-        for (int k = 0; k < 3; ++k) f[j][k] -= Fi[k], torque[j][k] += Tj[k];
-      if (evflag)
+      for (int q = 0; q < 3; ++q) f[i][q] += Fi[q], torque[i][q] += Ti[q];
+      const bool jown = newton_pair || j < nlocal;
+      if (jown)
+        for (int q = 0; q < 3; ++q) f[j][q] -= Fi[q], torque[j][q] += Tj[q];
+      if (vglobal) {
+        const double w = jown ? 1.0 : 0.5;
+        vir[0] += w * del[0] * Fi[0], vir[1] += w * del[1] * Fi[1];
+        vir[2] += w * del[2] * Fi[2], vir[3] += w * del[0] * Fi[1];
+        vir[4] += w * del[0] * Fi[2], vir[5] += w * del[1] * Fi[2];
+      } else if (vatom) {
         ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2], del[0], del[1],
                      del[2]);
+      }
     }
   }
+  if (vglobal)
+    for (int k = 0; k < 6; ++k) virial[k] += vir[k];
 }

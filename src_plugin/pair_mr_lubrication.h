@@ -35,12 +35,18 @@ class PairMRLubrication : public Pair {
   std::vector<double> maxrad_;  // largest radius per type: the neighbor cutoff
   std::vector<double> minrad_;  // smallest radius per type (0: none): the ghost shell
   std::vector<double> minmass_, mininertia_;  // per type, for the stability check
+  std::vector<double> trad_;  // the radius of all atoms of a type, or -1
+  std::vector<MR::LubricationPrefactors> ptab_;  // per pair of types with a trad_ radius
+  // per atom i: its partners in range, r^2, 1/r, 1/xe, ln(1/xe) (compute())
+  std::vector<int> bj_;
+  std::vector<double> brsq_, binv_r_, binv_xe_, bL_;
 
   void allocate();
   void set_type_properties();
   void check_stability();
   void check_radii();
   void widen_ghost_shell();
+  void set_type_prefactors();
 };
 
 }  // namespace LAMMPS_NS
