@@ -5,7 +5,7 @@ and Eilers; and the cost of lubrication, field off and on, side by side.
 
   study_lubrication.py run  --out study_lub [--sets phi,nolub,rate,gap,paper] [--jobs 2]
   study_lubrication.py table --out study_lub [--plot doc/study_lubrication.png]
-  study_lubrication.py cost  --out study_lub_cost [--steps 1000] [--repeat 2]
+  study_lubrication.py cost  --out study_lub_cost [--steps 3000] [--repeat 3]
 
 `run`: each case is a one-run sweep.py folder OUT/<case>/ (resumable; sweep.py does the
 running, the MSER cut and the block averages), --jobs cases at a time. Sets:
@@ -28,9 +28,9 @@ V) the mean over seeds and the seed scatter std/sqrt(n); against Einstein 1 + 2.
 Krieger-Dougherty (1 - phi/phi_m)^(-2.5 phi_m), phi_m = 0.58 and 0.64, and Eilers
 [1 + 1.25 phi/(1 - phi/0.64)]^2. Markdown to stdout; --plot writes the figure.
 
-`cost`: the paper's cell (water, V 0.488 m/s, walls in y as the default deck), field off/on x
-lubrication no/yes, --steps steps each, run one after the other --repeat times in
-alternating order; the loop time per step of each from LIGGGHTS' log, and the ratios.
+`cost`: benchmarks/lubrication_cost.py with this binary: the paper's cell (the deck's
+defaults), field off/on x lubrication no/yes, --steps steps each, --repeat interleaved
+repeats, the fastest kept; LIGGGHTS' timer breakdown and the ratios.
 """
 import argparse
 import json
@@ -191,33 +191,13 @@ def table(out, sets, plot=None):
 
 
 def cost(out, steps, repeat, binary):
-    out.mkdir(parents=True, exist_ok=True)
-    combos = [("off", "no"), ("off", "yes"), ("on", "no"), ("on", "yes")]
-    times = {c: [] for c in combos}
-    for rep in range(repeat):
-        order = combos if rep % 2 == 0 else combos[::-1]
-        for field, lub in order:
-            d = out / f"{field}_lub{lub}_r{rep}"
-            d.mkdir(exist_ok=True)
-            cmd = [binary, "-in", str(HERE / "in.shear_cell"), "-log", "log.liggghts",
-                   "-screen", "none", "-var", "V", "0.488", "-var", "field", field,
-                   "-var", "lubrication", lub, "-var", "mrdir", str(HERE),
-                   "-var", "t_run", f"{steps * 2e-10:.6g}", "-var", "python", sys.executable]
-            subprocess.run(cmd, cwd=d, check=True)
-            log = (d / "log.liggghts").read_text()
-            m = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", log)
-            t, n = float(m[-1][0]), int(m[-1][1])
-            times[(field, lub)].append(t / n)
-            print(f"field {field} lubrication {lub} rep {rep}: {t / n * 1e3:.3f} ms/step",
-                  flush=True)
-    print("\n| field | lubrication | ms/step (each repeat) | mean | ratio to no lubrication |")
-    print("|---|---|---|---|---|")
-    for field in ("off", "on"):
-        base = np.mean(times[(field, "no")])
-        for lub in ("no", "yes"):
-            t = times[(field, lub)]
-            print(f"| {field} | {lub} | {' '.join(f'{x * 1e3:.3f}' for x in t)} | "
-                  f"{np.mean(t) * 1e3:.3f} | {np.mean(t) / base:.3f} |")
+    """benchmarks/lubrication_cost.py (the one cost measurement) for this binary."""
+    sys.path.insert(0, str(HERE.parent / "benchmarks"))
+    import lubrication_cost as lc
+    builds, fields = [("this", binary)], ["off", "on"]
+    best = lc.measure(builds, fields, steps, repeat, out)
+    print(f"\nfastest of {repeat} interleaved repeats, {steps} steps each, serial\n")
+    print(lc.table(best, builds, fields))
 
 
 def main(argv=None):
@@ -228,8 +208,8 @@ def main(argv=None):
     ap.add_argument("--sets", default="phi,nolub,rate,gap,paper")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--plot")
-    ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--binary", default=sweep.default_binary())
     a = ap.parse_args(argv)
     out = Path(a.out).resolve()

@@ -1,0 +1,90 @@
+#!/usr/bin/env python3
+"""What pair_style mr/lubrication costs on the paper's shear cell, side by side in one run.
+
+    python benchmarks/lubrication_cost.py [NAME=BINARY ...] [--fields off,on] [--steps 3000]
+        [--reps 3] [--out /tmp/mr-bench-lub]
+
+The real deck, input_decks/in.shear_cell, at its defaults (water, V 0.488 m/s, y walls,
+phi 0.28, dt 2e-10 s, serial), for each build (default: this tree's build/liggghts-mr),
+field and `-var lubrication no|yes`: --reps repetitions, interleaved over all runs (in
+alternating order), the fastest kept. Reported from LIGGGHTS' timer breakdown: loop, Pair,
+Neigh, Comm and Other in ms per step, and the loop-time ratio lubrication yes / no of the
+same build and field. input_decks/study_lubrication.py `cost` runs this.
+"""
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "postprocess"))
+from mrpost import runner  # noqa: E402
+
+DECK = ROOT / "input_decks" / "in.shear_cell"
+PARTS = ("loop", "Pair", "Neigh", "Comm", "Other")
+
+
+def one_run(folder, binary, field, lub, steps):
+    variables = {"V": "0.488", "field": field, "lubrication": lub,
+                 "mrdir": str(DECK.parent), "t_run": f"{steps * 2e-10:.6g}",
+                 "python": sys.executable}
+    cmd = runner.liggghts_command(binary, DECK, variables, screen="none")
+    res = runner.run(cmd, folder, stdout="stdout.txt", stderr="stderr.txt")
+    if res.returncode:
+        raise SystemExit(f"{folder}: rc {res.returncode}: {res.error()}")
+    t = runner.loop_timings(res.log_text())
+    return {k: t.get(k, float("nan")) / t["steps"] * 1e3 for k in PARTS}
+
+
+def measure(builds, fields, steps, reps, out, verbose=True):
+    """{(build, field, lub): fastest timings (ms/step) of reps interleaved repeats}"""
+    combos = [(b, f, lub) for b, _ in builds for f in fields for lub in ("no", "yes")]
+    binary = dict(builds)
+    best = {}
+    for rep in range(reps):
+        for b, f, lub in (combos if rep % 2 == 0 else combos[::-1]):
+            t = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}", binary[b], f, lub, steps)
+            if verbose:
+                print(f"rep {rep} {b} field {f} lubrication {lub}: loop {t['loop']:.3f} "
+                      f"Pair {t['Pair']:.3f} ms/step", flush=True)
+            key = (b, f, lub)
+            if key not in best or t["loop"] < best[key]["loop"]:
+                best[key] = t
+    return best
+
+
+def table(best, builds, fields):
+    lines = ["| build | field | lubrication | " + " | ".join(f"{p} ms/step" for p in PARTS)
+             + " | loop ratio yes/no |", "|---" * (len(PARTS) + 4) + "|"]
+    for b, _ in builds:
+        for f in fields:
+            for lub in ("no", "yes"):
+                t = best[(b, f, lub)]
+                ratio = t["loop"] / best[(b, f, "no")]["loop"]
+                lines.append(f"| {b} | {f} | {lub} | "
+                             + " | ".join(f"{t[p]:.3f}" for p in PARTS) + f" | {ratio:.2f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("builds", nargs="*", metavar="NAME=BINARY")
+    ap.add_argument("--fields", default="off,on")
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--out", default="/tmp/mr-bench-lub")
+    a = ap.parse_args(argv)
+    builds = []
+    for spec in a.builds or [f"this={runner.default_binary()}"]:
+        name, sep, binary = spec.partition("=")
+        if not sep:
+            ap.error(f"build '{spec}': expected NAME=BINARY")
+        builds.append((name, runner.find_binary(binary)))
+    fields = a.fields.split(",")
+    best = measure(builds, fields, a.steps, a.reps, a.out)
+    print(f"\nfastest of {a.reps} interleaved repeats, {a.steps} steps each, serial\n")
+    print(table(best, builds, fields))
+
+
+if __name__ == "__main__":
+    main()
