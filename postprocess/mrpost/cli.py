@@ -88,48 +88,44 @@ def cmd_info(a):
     return 0
 
 
-def cmd_stress(a):
+def _steady_stresses(a, tab, t, **kw):
+    """{column: steady result} of the wall column and, when the table has it, the bulk one."""
     from .stats import steady_state
+    from .tables import stress_columns
 
+    cols = stress_columns(tab, a.column, getattr(a, "bulk_column", None))
+    return {c: steady_state(tab[c], t=t, **kw) for c in cols}
+
+
+def _plot_stresses(tab, t, res, title, is_step):
+    from . import figures as F
+
+    (c0, r0), *rest = res.items()
+    extra = [(c, tab[c], r) for c, r in rest]
+    return F.plot_stress(t, tab[c0], r0, title=f"{title}: {', '.join(res)}",
+                         time_is_step=is_step, extra=extra, name=c0 if extra else "")
+
+
+def cmd_stress(a):
     tab, path = _stress_table(a.table)
-    y = tab[a.column]
     t, is_step = _time(tab, a.time_column)
-    res = steady_state(y, t=t, batch=a.batch, transient=a.transient, min_blocks=a.min_blocks)
+    res = _steady_stresses(a, tab, t, batch=a.batch, transient=a.transient,
+                           min_blocks=a.min_blocks)
     if a.json:
-        d = res.to_dict()
-        d.update(file=path, column=a.column)
+        (c0, r0), *rest = res.items()
+        d = r0.to_dict()
+        d.update(file=path, column=c0)
+        for c, r in rest:  # the bulk stress
+            d["bulk"] = dict(r.to_dict(), column=c)
         _dump_json(d)
     else:
-        print(f"{path}: {a.column}")
-        print(
-            f"  steady mean      {res.mean:.6g} ± {res.err:.2g}  (1 sigma, {res.n_blocks} blocks "
-            f"of {res.block_size} samples"
-            f"{'' if res.converged else ', NOT converged: series too short'})"
-        )
-        print(
-            f"  transient        {res.n_transient} samples dropped (MSER-{a.batch}), "
-            f"t = {res.t_transient:.6g}"
-            f"{'' if res.transient_ok else '  WARNING: no steady state in the first half'}"
-        )
-        print(f"  samples used     {res.n_samples}, tau_int ≈ {res.tau_int:.3g} samples")
-        tr = res.trend
-        print(
-            f"  trend            slope {tr.slope:.3g} per sample, p = {tr.p_value:.2g}"
-            f"{'  WARNING: the kept part drifts' if tr.significant else ''}"
-        )
-        print(f"  steady state     {'yes' if res.steady else 'NO'}")
-        for w, v in res.paper.items():
-            print(f"  last {w:>4d} mean   {v:.6g}")
+        for c, r in res.items():
+            print(f"{path}: {c}\n" + "\n".join(r.summary_lines(a.batch)))
     if a.plot:
         from . import figures as F
 
-        paths = F.save(
-            F.plot_stress(
-                t, y, res, title=f"{os.path.basename(path)}: {a.column}", time_is_step=is_step
-            ),
-            a.plot,
-        )
-        _err("wrote " + ", ".join(paths))
+        fig = _plot_stresses(tab, t, res, os.path.basename(path), is_step)
+        _err("wrote " + ", ".join(F.save(fig, a.plot)))
     return 0
 
 
@@ -290,7 +286,7 @@ def cmd_figures(a, progress):
                 fmts,
             )
         if csvp or len(folders) > 1:
-            a.sources = [csvp] if csvp else folders
+            a.sources = [root] if csvp else folders
             fc = _flowcurve(a, progress)
             written += F.save(F.plot_flowcurve(fc), os.path.join(out, "flowcurve"), fmts)
             written += F.save(F.plot_mason(fc), os.path.join(out, "mason"), fmts)
@@ -362,15 +358,11 @@ def cmd_figures(a, progress):
 
 def _fig_stress(a, tab_path, base, fmts):
     from . import figures as F
-    from .stats import steady_state
 
     tab = _io.read_ave_time(tab_path)
-    y = tab[a.column]
     t, is_step = _time(tab, a.time_column)
-    res = steady_state(y, t=t)
-    return F.save(
-        F.plot_stress(t, y, res, title=f"{tab_path}: {a.column}", time_is_step=is_step), base, fmts
-    )
+    return F.save(_plot_stresses(tab, t, _steady_stresses(a, tab, t), tab_path, is_step),
+                  base, fmts)
 
 
 def cmd_report(a, progress):
@@ -381,6 +373,7 @@ def cmd_report(a, progress):
         a.output,
         column=a.column,
         time_column=a.time_column,
+        bulk_column=a.bulk_column,
         eta_f=a.eta_f,
         M=a.M,
         mu_r=a.mu_r,

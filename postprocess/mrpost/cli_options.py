@@ -44,6 +44,15 @@ def _add_stress_cols(p):
     )
 
 
+def _add_bulk_col(p):
+    p.add_argument(
+        "--bulk-column",
+        default="tau_bulk",
+        help="bulk stress column analysed beside --column when the table has it "
+        "(default tau_bulk; none: wall stress only)",
+    )
+
+
 def _add_vtk_opts(p):
     p.add_argument(
         "--box",
@@ -117,6 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("table", help="fix ave/time file (e.g. stress.txt) or a run folder")
     _add_stress_cols(p)
+    _add_bulk_col(p)
     p.add_argument("--batch", type=int, default=5, help="MSER batch size (default 5: MSER-5)")
     p.add_argument(
         "--transient", type=int, default=None, help="drop this many samples instead of MSER"
@@ -188,6 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="snapshot: fix ID of the moment columns (default: mag or first f_ID[1..3])",
     )
     _add_stress_cols(p)
+    _add_bulk_col(p)
     _add_physics(p)
     _add_chain_opts(p)
 
@@ -198,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-o", "--output", default=None, help="HTML file (default ROOT/report.html)")
     _add_stress_cols(p)
+    _add_bulk_col(p)
     _add_physics(p)
     p.add_argument("--tol", type=float, default=0.05, help="contact tolerance for chains")
     p.add_argument("--no-dumps", action="store_true", help="skip particle dumps")

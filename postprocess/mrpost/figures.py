@@ -80,9 +80,13 @@ def plot_stress(
     ylabel: str = "shear stress τ (Pa)",
     time_is_step: bool = False,
     carrier: Optional[float] = None,
+    extra: Sequence = (),
+    name: str = "",
 ):
     """Stress series with the paper-style trailing moving averages, the steady mean ± SE
-    (after the transient) and the transient cut."""
+    (after the transient) and the transient cut. ``extra``: further series (name, y, steady
+    result or None) drawn on the same axes, each with its steady mean ± SE (the bulk stress
+    beside the wall stress); ``name`` labels the first series then."""
     t = np.asarray(t, float)
     y = np.asarray(y, float)
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
@@ -92,7 +96,8 @@ def plot_stress(
         f, unit = _time_scale(t)
         xl = f"time ({unit})"
     ts = t / f
-    ax.plot(ts, y, lw=0.6, color="0.6", label="samples")
+    pre = f"{name} " if name else ""
+    ax.plot(ts, y, lw=0.6, color="0.6", label=f"{pre}samples")
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:purple"]
     for w, c in zip(windows, colors):
         if len(y) >= w:
@@ -114,8 +119,16 @@ def plot_stress(
             ts[-1],
             color="tab:red",
             lw=1.6,
-            label=f"steady {steady.mean:.4g} ± {steady.err:.2g}",
+            label=f"{pre}steady {steady.mean:.4g} ± {steady.err:.2g}",
         )
+    for (name, y2, st2), c in zip(extra, ("tab:brown", "tab:olive", "tab:pink")):
+        y2 = np.asarray(y2, float)
+        ax.plot(ts, y2, lw=0.6, color=c, alpha=0.45, label=f"{name} samples")
+        if st2 is not None:
+            i2 = min(st2.n_transient, len(ts) - 1)
+            ax.axhspan(st2.mean - st2.err, st2.mean + st2.err, color=c, alpha=0.25)
+            ax.hlines(st2.mean, ts[i2], ts[-1], color=c, lw=1.6,
+                      label=f"{name} steady {st2.mean:.4g} ± {st2.err:.2g}")
     if carrier is not None:
         ax.axhline(
             carrier, color="tab:cyan", ls="--", lw=1, label=f"carrier η_f γ̇ = {carrier:.3g}"

@@ -28,6 +28,7 @@ from .chains import analyse_frame, chain_time_series
 from .constants import ETA_WATER, M_SAT
 from .rheology import collect_points, flow_curve, point_from_run_folder
 from .stats import steady_state
+from .tables import BULK_COLUMN, stress_columns
 from .vtkdump import is_box_file
 
 DUMP_PATTERNS = (
@@ -96,13 +97,15 @@ def run_section(
     folder,
     column="tau_up",
     time_column="time",
+    bulk_column=BULK_COLUMN,
     eta_f=ETA_WATER,
     dumps=True,
     max_frames=40,
     tol=0.05,
     progress: Optional[Callable] = None,
 ) -> str:
-    """HTML for one run folder."""
+    """HTML for one run folder: the steady wall stress (``column``) and, when the table has
+    it, the bulk stress (``bulk_column``), by the one estimator each."""
     name = os.path.basename(os.path.normpath(folder))
     parts = [f'<h2 id="run-{html.escape(name)}">Run {html.escape(name)}</h2>']
     params = _io.read_params(folder)
@@ -118,6 +121,8 @@ def run_section(
             y = tab[column]
             t = tab[time_column] if time_column in tab else tab.data[:, 0]
             res = steady_state(y, t=t)
+            bulk = stress_columns(tab, column, bulk_column)[1:]
+            bres = {c: steady_state(tab[c], t=t) for c in bulk}
             pt = point_from_run_folder(folder, column=column, time_column=time_column)
             tr = res.trend
             why = [
@@ -132,10 +137,15 @@ def run_section(
             carrier = eta_f * pt.gamma_dot if np.isfinite(pt.gamma_dot) else None
             rows = [
                 ("steady τ (Pa)", fmt_pm(res.mean, res.err)),
-                (
-                    "transient dropped (MSER-5)",
-                    f"{res.n_transient} samples (t = {res.t_transient:.4g})",
-                ),
+            ]
+            for c, r in bres.items():
+                rows += [
+                    (f"steady bulk τ, {c} (Pa)", fmt_pm(r.mean, r.err)),
+                    (f"{c}: steady state reached", "yes" if r.steady else "NO"),
+                ]
+            rows += [
+                ("transient dropped (MSER-5)",
+                 f"{res.n_transient} samples (t = {res.t_transient:.4g})"),
                 ("samples used", res.n_samples),
                 ("blocks at plateau", f"{res.n_blocks} of {res.block_size} samples"),
                 ("blocking converged", "yes" if res.converged else "NO (series too short)"),
@@ -149,14 +159,9 @@ def run_section(
                 ("status", pt.status),
                 ("γ̇ (1/s)", f"{pt.gamma_dot:.5g}"),
                 ("carrier stress η_f γ̇ (Pa)", f"{carrier:.4g}" if carrier is not None else "—"),
-                (
-                    "effective viscosity τ/γ̇ (Pa s)",
-                    (
-                        fmt_pm(res.mean / pt.gamma_dot, res.err / pt.gamma_dot)
-                        if pt.gamma_dot
-                        else "—"
-                    ),
-                ),
+                ("effective viscosity τ/γ̇ (Pa s)",
+                 fmt_pm(res.mean / pt.gamma_dot, res.err / pt.gamma_dot) if pt.gamma_dot
+                 else "—"),
             ]
             rows += [
                 (f"paper-style mean of last {w} samples (Pa)", f"{v:.5g}")
@@ -166,7 +171,9 @@ def run_section(
             parts.append(
                 _img(
                     _fig.to_base64_png(
-                        _fig.plot_stress(t, y, res, title=f"{name}: {column}", carrier=carrier)
+                        _fig.plot_stress(t, y, res, title=f"{name}: {', '.join([column, *bulk])}",
+                                         carrier=carrier, name=column if bulk else "",
+                                         extra=[(c, tab[c], r) for c, r in bres.items()])
                     ),
                     f"{name}: stress vs time, moving averages of the last 100/250/500 samples, "
                     "steady mean ± SE",
@@ -344,6 +351,7 @@ def build_report(
     out: Optional[str] = None,
     column: str = "tau_up",
     time_column: str = "time",
+    bulk_column: str = BULK_COLUMN,
     eta_f: float = ETA_WATER,
     M: float = M_SAT,
     mu_r: float = 1.0,
@@ -414,6 +422,7 @@ def build_report(
                 f,
                 column=column,
                 time_column=time_column,
+                bulk_column=bulk_column,
                 eta_f=eta_f,
                 dumps=dumps,
                 max_frames=max_frames,

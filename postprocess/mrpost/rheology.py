@@ -35,6 +35,7 @@ from .contract import (
     read_sweep_csv,
     status_of,
 )
+from .dumps import strip_prefix
 from .tables import read_ave_time
 from .stats import steady_state
 
@@ -322,6 +323,11 @@ def collect_points(
     for src in sources:
         src = os.fspath(src)
         if os.path.isfile(src):
+            if strip_prefix(column).lower() != "tau_up":  # the CSV's tau is sweep.py's tau_up
+                raise ValueError(
+                    f"{src}: a sweep CSV holds the steady wall stress tau_up only; for "
+                    f"--column {column} pass the sweep folder (its tables are estimated again)"
+                )
             pts.extend(read_sweep_csv(src))
             continue
         csvp = find_sweep_csv(src)

@@ -48,7 +48,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, asdict
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 from scipy import stats as _sst
@@ -286,6 +286,22 @@ class SteadyResult:
             and self.transient_ok
             and (self.trend is None or not self.trend.significant)
         )
+
+    def summary_lines(self, batch: int = 5) -> List[str]:
+        """The text summary ``mrpost stress`` prints (one line per check)."""
+        tr = self.trend
+        return [
+            f"  steady mean      {self.mean:.6g} ± {self.err:.2g}  (1 sigma, {self.n_blocks} "
+            f"blocks of {self.block_size} samples"
+            f"{'' if self.converged else ', NOT converged: series too short'})",
+            f"  transient        {self.n_transient} samples dropped (MSER-{batch}), "
+            f"t = {self.t_transient:.6g}"
+            f"{'' if self.transient_ok else '  WARNING: no steady state in the first half'}",
+            f"  samples used     {self.n_samples}, tau_int ≈ {self.tau_int:.3g} samples",
+            f"  trend            slope {tr.slope:.3g} per sample, p = {tr.p_value:.2g}"
+            f"{'  WARNING: the kept part drifts' if tr.significant else ''}",
+            f"  steady state     {'yes' if self.steady else 'NO'}",
+        ] + [f"  last {w:>4d} mean   {v:.6g}" for w, v in self.paper.items()]
 
     def to_dict(self) -> dict:
         d = {k: v for k, v in asdict(self).items() if k not in ("blocking", "paper")}

@@ -70,6 +70,21 @@ class Table:
         return {k: self.data[:, i] for i, k in enumerate(keys)}
 
 
+#: the bulk (suspension) stress column of the shear-cell deck, beside the wall stress tau_up
+#: (doc/shear_cell.md): tau_bulk = tau_fl + tau_pv + tau_sl
+BULK_COLUMN = "tau_bulk"
+
+
+def stress_columns(table: Table, column: str = "tau_up", bulk: Optional[str] = BULK_COLUMN):
+    """The stress columns to analyse: ``column`` (KeyError if missing) and, when the table has
+    it and it is another column, the bulk stress ``bulk`` (None or "none": not looked for)."""
+    cols = [column]
+    i = table.index(column)
+    if bulk and bulk.lower() != "none" and bulk in table and table.index(bulk) != i:
+        cols.append(bulk)
+    return cols
+
+
 _SEGMENT = re.compile(r"^(?P<stem>.+)\.seg(?P<step>\d+)(?P<ext>\.[^./]+)$")
 
 

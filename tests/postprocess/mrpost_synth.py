@@ -139,11 +139,18 @@ DUMP_COLUMNS = [
 ]
 
 
-def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=1.0):
-    """ave/time rows: a transient ramp then AR(1) noise around tau."""
-    noise = 0.05 * abs(tau) + 1.0 if noise is None else noise
+def _ramped(tau, n, transient, noise, phi, seed):
     y = tau + ar1(n, phi, noise, seed=seed)
     y[:transient] = tau * np.linspace(0.0, 1.0, transient) + y[:transient] - tau
+    return y
+
+
+def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=1.0, bulk=None):
+    """ave/time rows: a transient ramp then AR(1) noise around tau. bulk: also the deck's
+    bulk-stress columns tau_fl, tau_bulk (ramp and independent noise around bulk), tau_pv,
+    tau_sl (tau_bulk = tau_fl + tau_pv + tau_sl)."""
+    noise = 0.05 * abs(tau) + 1.0 if noise is None else noise
+    y = _ramped(tau, n, transient, noise, phi, seed)
     steps = 1000 * np.arange(1, n + 1)
     t = steps * 1e-9
     Lx, Ly = 125e-6, 25e-6
@@ -160,12 +167,18 @@ def stress_series(tau, n=1500, transient=150, noise=None, phi=0.8, seed=0, gdot=
         "v_gdot",
     ]
     data = np.column_stack([steps, t, fx_up, 0 * y, -fx_up, 0 * y, y, y, np.full(n, gdot)])
+    if bulk is not None:
+        yb = _ramped(bulk, n, transient, 0.05 * abs(bulk) + 1.0, phi, seed + 7919)
+        fl, sl = np.full(n, 1e-3 * gdot), np.full(n, 0.1 * bulk)
+        cols += ["v_tau_fl", "v_tau_bulk", "v_tau_pv", "v_tau_sl"]
+        data = np.column_stack([data, fl, yb, yb - fl - sl, sl])
     return cols, data
 
 
-def make_sweep(root, seed=1, with_dump=True):
+def make_sweep(root, seed=1, with_dump=True, bulk_factor=None):
     """A small synthetic sweep folder: run folders (params.json + stress.txt), sweep.csv, and
-    a dump in one run. Returns the list of RunPoint written to the CSV."""
+    a dump in one run. Returns the list of RunPoint written to the CSV. bulk_factor: the
+    tables also have the bulk-stress columns, tau_bulk around bulk_factor * tau."""
     os.makedirs(root, exist_ok=True)
     pts = []
     rng = np.random.default_rng(seed)
@@ -188,7 +201,8 @@ def make_sweep(root, seed=1, with_dump=True):
                     },
                     fh,
                 )
-            cols, data = stress_series(tau, seed=100 + k, gdot=gd)
+            bulk = None if bulk_factor is None else bulk_factor * tau
+            cols, data = stress_series(tau, seed=100 + k, gdot=gd, bulk=bulk)
             write_ave_time(os.path.join(d, "stress.txt"), cols, data, fix_id="stress")
             err = 0.02 * tau + 0.5
             pts.append(
