@@ -6,6 +6,7 @@ and Eilers; and the cost of lubrication, field off and on, side by side.
   study_lubrication.py run  --out study_lub [--sets phi,nolub,rate,gap,paper] [--jobs 2]
   study_lubrication.py table --out study_lub [--plot doc/study_lubrication.png]
   study_lubrication.py cost  --out study_lub_cost [--steps 3000] [--repeat 3]
+  study_lubrication.py flow  --out study_lub_flow [--jobs 2]
 
 `run`: each case is a one-run sweep.py folder OUT/<case>/ (resumable; sweep.py does the
 running, the MSER cut and the block averages), --jobs cases at a time. Sets:
@@ -27,6 +28,11 @@ v_tau_sl; eta_r,wall = (tau_up + tau_fl)/tau_fl, eta_r,bulk = tau_bulk/tau_fl; p
 V) the mean over seeds and the seed scatter std/sqrt(n); against Einstein 1 + 2.5 phi,
 Krieger-Dougherty (1 - phi/phi_m)^(-2.5 phi_m), phi_m = 0.58 and 0.64, and Eilers
 [1 + 1.25 phi/(1 - phi/0.64)]^2. Markdown to stdout; --plot writes the figure.
+
+`flow`: the flow curve on and off with lubrication: the paper's water cell (eta 1e-3 Pa s,
+phi 0.28, seed 1, y periodic) at V = 0.07, 0.21, 0.49 m/s, 10 us runs (short: one seed),
+one sweep.py folder; then `mrpost flowcurve` of the wall stress (with --carrier) and of the
+bulk stress (--column tau_bulk): Bingham fits, off-state viscosity, tau* per rate.
 
 `cost`: benchmarks/lubrication_cost.py with this binary: the paper's cell (the deck's
 defaults), field off/on x lubrication no/yes, --steps steps each, --repeat interleaved
@@ -200,10 +206,53 @@ def cost(out, steps, repeat, binary):
     print(lc.table(best, builds, fields))
 
 
+FLOW_V = (0.07, 0.21, 0.49)
+
+
+def flow(out, jobs, binary, t_run="10e-6"):
+    """The flow curve on/off with lubrication (the paper's water cell, phi 0.28, seed 1, y
+    periodic, short runs): one sweep.py call, then mrpost's Bingham fits and tau* from the
+    wall stress (+ the carrier's, --carrier) and from the bulk stress (which includes it)."""
+    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out), "--fields", "on,off",
+           "--V", *[f"{v:g}" for v in FLOW_V], "--jobs", str(jobs), "--report", "120",
+           "--binary", binary, "--var=lubrication=yes", "--var=ybound=periodic",
+           "--var=phi=0.28", "--var=seed=1", f"--var=t_run={t_run}", "--var=nout=200"]
+    subprocess.call(cmd)
+    from mrpost import cli, contract, rheology
+    for extra in (["--carrier"], ["--column", "tau_bulk"]):
+        print(f"\n$ mrpost flowcurve {out} {' '.join(extra)}", flush=True)
+        cli.main(["-q", "flowcurve", str(out), *extra])
+    # every point, whatever its status (flowcurve fits only the `done` ones): wall + carrier
+    # and bulk, the Bingham fit over all three rates, tau* per rate
+    print("\n| field | gamma_dot (1/s) | tau_up + tau_fl (Pa) | status | tau_bulk (Pa) | status |")
+    print("|---|---|---|---|---|---|")
+    pts = {}
+    for field in ("on", "off"):
+        for V in FLOW_V:
+            path = out / sweep.run_name(field, V) / "stress.txt"
+            tab = sweep.read_table(path)
+            fl, gd = float(np.mean(tab["v_tau_fl"])), float(np.mean(tab["v_gdot"]))
+            w, b = (sweep.steady_stress(path, c) for c in ("tau_up", "tau_bulk"))
+            pts[(field, V)] = (gd, w.mean + fl, w.err, b.mean, b.err)
+            print(f"| {field} | {gd:.4g} | {w.mean + fl:.4g} ± {w.err:.2g} | "
+                  f"{contract.status_of(w)} | {b.mean:.4g} ± {b.err:.2g} | "
+                  f"{contract.status_of(b)} |")
+    for k, name in ((1, "wall + carrier"), (3, "bulk")):
+        for field in ("on", "off"):
+            p = [pts[(field, V)] for V in FLOW_V]
+            f = rheology.bingham_fit([q[0] for q in p], [q[k] for q in p], [q[k + 1] for q in p])
+            print(f"{name}, field {field}: Bingham over {len(p)} rates (any status): tau0 = "
+                  f"{f.tau0:.4g} ± {f.tau0_err:.2g} Pa, eta0 = {f.eta0:.4g} ± {f.eta0_err:.2g} "
+                  f"Pa s, chi2 = {f.chi2:.3g}")
+        print(f"{name}: tau* = " + ", ".join(
+            f"{pts[('on', V)][k] / pts[('off', V)][k]:.4g} at {pts[('on', V)][0]:.4g} 1/s"
+            for V in FLOW_V))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("run", "table", "cost"))
+    ap.add_argument("what", choices=("run", "table", "cost", "flow"))
     ap.add_argument("--out", default="study_lub")
     ap.add_argument("--sets", default="phi,nolub,rate,gap,paper")
     ap.add_argument("--jobs", type=int, default=2)
@@ -224,6 +273,8 @@ def main(argv=None):
         table(out, sets, a.plot)
     elif a.what == "table":
         table(out, sets, a.plot)
+    elif a.what == "flow":
+        flow(out, a.jobs, a.binary)
     else:
         cost(out, a.steps, a.repeat, a.binary)
 
