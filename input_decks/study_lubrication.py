@@ -5,7 +5,8 @@ and Eilers; and the cost of lubrication, field off and on, side by side.
 
   study_lubrication.py run  --out study_lub [--sets phi,nolub,rate,gap,paper] [--jobs 2]
   study_lubrication.py table --out study_lub [--plot doc/study_lubrication.png]
-  study_lubrication.py cost  --out study_lub_cost [--steps 1000] [--repeat 2]
+  study_lubrication.py cost  --out study_lub_cost [--steps 3000] [--repeat 3]
+  study_lubrication.py flow  --out study_lub_flow [--jobs 2]
 
 `run`: each case is a one-run sweep.py folder OUT/<case>/ (resumable; sweep.py does the
 running, the MSER cut and the block averages), --jobs cases at a time. Sets:
@@ -28,9 +29,14 @@ V) the mean over seeds and the seed scatter std/sqrt(n); against Einstein 1 + 2.
 Krieger-Dougherty (1 - phi/phi_m)^(-2.5 phi_m), phi_m = 0.58 and 0.64, and Eilers
 [1 + 1.25 phi/(1 - phi/0.64)]^2. Markdown to stdout; --plot writes the figure.
 
-`cost`: the paper's cell (water, V 0.488 m/s, walls in y as the default deck), field off/on x
-lubrication no/yes, --steps steps each, run one after the other --repeat times in
-alternating order; the loop time per step of each from LIGGGHTS' log, and the ratios.
+`flow`: the flow curve on and off with lubrication: the paper's water cell (eta 1e-3 Pa s,
+phi 0.28, seed 1, y periodic) at V = 0.07, 0.21, 0.49 m/s, 10 us runs (short: one seed),
+one sweep.py folder; then `mrpost flowcurve` of the wall stress (with --carrier) and of the
+bulk stress (--column tau_bulk): Bingham fits, off-state viscosity, tau* per rate.
+
+`cost`: benchmarks/lubrication_cost.py with this binary: the paper's cell (the deck's
+defaults), field off/on x lubrication no/yes, --steps steps each, --repeat interleaved
+repeats, the fastest kept; LIGGGHTS' timer breakdown and the ratios.
 """
 import argparse
 import json
@@ -191,45 +197,68 @@ def table(out, sets, plot=None):
 
 
 def cost(out, steps, repeat, binary):
-    out.mkdir(parents=True, exist_ok=True)
-    combos = [("off", "no"), ("off", "yes"), ("on", "no"), ("on", "yes")]
-    times = {c: [] for c in combos}
-    for rep in range(repeat):
-        order = combos if rep % 2 == 0 else combos[::-1]
-        for field, lub in order:
-            d = out / f"{field}_lub{lub}_r{rep}"
-            d.mkdir(exist_ok=True)
-            cmd = [binary, "-in", str(HERE / "in.shear_cell"), "-log", "log.liggghts",
-                   "-screen", "none", "-var", "V", "0.488", "-var", "field", field,
-                   "-var", "lubrication", lub, "-var", "mrdir", str(HERE),
-                   "-var", "t_run", f"{steps * 2e-10:.6g}", "-var", "python", sys.executable]
-            subprocess.run(cmd, cwd=d, check=True)
-            log = (d / "log.liggghts").read_text()
-            m = re.findall(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", log)
-            t, n = float(m[-1][0]), int(m[-1][1])
-            times[(field, lub)].append(t / n)
-            print(f"field {field} lubrication {lub} rep {rep}: {t / n * 1e3:.3f} ms/step",
-                  flush=True)
-    print("\n| field | lubrication | ms/step (each repeat) | mean | ratio to no lubrication |")
-    print("|---|---|---|---|---|")
-    for field in ("off", "on"):
-        base = np.mean(times[(field, "no")])
-        for lub in ("no", "yes"):
-            t = times[(field, lub)]
-            print(f"| {field} | {lub} | {' '.join(f'{x * 1e3:.3f}' for x in t)} | "
-                  f"{np.mean(t) * 1e3:.3f} | {np.mean(t) / base:.3f} |")
+    """benchmarks/lubrication_cost.py (the one cost measurement) for this binary."""
+    sys.path.insert(0, str(HERE.parent / "benchmarks"))
+    import lubrication_cost as lc
+    builds, fields = [("this", binary)], ["off", "on"]
+    best = lc.measure(builds, fields, steps, repeat, out)
+    print(f"\nfastest of {repeat} interleaved repeats, {steps} steps each, serial\n")
+    print(lc.table(best, builds, fields))
+
+
+FLOW_V = (0.07, 0.21, 0.49)
+
+
+def flow(out, jobs, binary, t_run="10e-6"):
+    """The flow curve on/off with lubrication (the paper's water cell, phi 0.28, seed 1, y
+    periodic, short runs): one sweep.py call, then mrpost's Bingham fits and tau* from the
+    wall stress (+ the carrier's, --carrier) and from the bulk stress (which includes it)."""
+    cmd = [sys.executable, str(HERE / "sweep.py"), "--out", str(out), "--fields", "on,off",
+           "--V", *[f"{v:g}" for v in FLOW_V], "--jobs", str(jobs), "--report", "120",
+           "--binary", binary, "--var=lubrication=yes", "--var=ybound=periodic",
+           "--var=phi=0.28", "--var=seed=1", f"--var=t_run={t_run}", "--var=nout=200"]
+    subprocess.call(cmd)
+    from mrpost import cli, contract, rheology
+    for extra in (["--carrier"], ["--column", "tau_bulk"]):
+        print(f"\n$ mrpost flowcurve {out} {' '.join(extra)}", flush=True)
+        cli.main(["-q", "flowcurve", str(out), *extra])
+    # every point, whatever its status (flowcurve fits only the `done` ones): wall + carrier
+    # and bulk, the Bingham fit over all three rates, tau* per rate
+    print("\n| field | gamma_dot (1/s) | tau_up + tau_fl (Pa) | status | tau_bulk (Pa) | status |")
+    print("|---|---|---|---|---|---|")
+    pts = {}
+    for field in ("on", "off"):
+        for V in FLOW_V:
+            path = out / sweep.run_name(field, V) / "stress.txt"
+            tab = sweep.read_table(path)
+            fl, gd = float(np.mean(tab["v_tau_fl"])), float(np.mean(tab["v_gdot"]))
+            w, b = (sweep.steady_stress(path, c) for c in ("tau_up", "tau_bulk"))
+            pts[(field, V)] = (gd, w.mean + fl, w.err, b.mean, b.err)
+            print(f"| {field} | {gd:.4g} | {w.mean + fl:.4g} ± {w.err:.2g} | "
+                  f"{contract.status_of(w)} | {b.mean:.4g} ± {b.err:.2g} | "
+                  f"{contract.status_of(b)} |")
+    for k, name in ((1, "wall + carrier"), (3, "bulk")):
+        for field in ("on", "off"):
+            p = [pts[(field, V)] for V in FLOW_V]
+            f = rheology.bingham_fit([q[0] for q in p], [q[k] for q in p], [q[k + 1] for q in p])
+            print(f"{name}, field {field}: Bingham over {len(p)} rates (any status): tau0 = "
+                  f"{f.tau0:.4g} ± {f.tau0_err:.2g} Pa, eta0 = {f.eta0:.4g} ± {f.eta0_err:.2g} "
+                  f"Pa s, chi2 = {f.chi2:.3g}")
+        print(f"{name}: tau* = " + ", ".join(
+            f"{pts[('on', V)][k] / pts[('off', V)][k]:.4g} at {pts[('on', V)][0]:.4g} 1/s"
+            for V in FLOW_V))
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=("run", "table", "cost"))
+    ap.add_argument("what", choices=("run", "table", "cost", "flow"))
     ap.add_argument("--out", default="study_lub")
     ap.add_argument("--sets", default="phi,nolub,rate,gap,paper")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--plot")
-    ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--binary", default=sweep.default_binary())
     a = ap.parse_args(argv)
     out = Path(a.out).resolve()
@@ -244,6 +273,8 @@ def main(argv=None):
         table(out, sets, a.plot)
     elif a.what == "table":
         table(out, sets, a.plot)
+    elif a.what == "flow":
+        flow(out, a.jobs, a.binary)
     else:
         cost(out, a.steps, a.repeat, a.binary)
 
