@@ -37,7 +37,7 @@ message(STATUS "LIGGGHTS library: ${LIGGGHTS_LIB}")
 
 # The physics kernels: no LIGGGHTS dependency (the halo's all-gather uses MPI).
 add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp src_plugin/mr_local_field.cpp
-  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp)
+  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp src_plugin/mr_film_solve.cpp)
 target_include_directories(mr_kernels PUBLIC src_plugin)
 target_link_libraries(mr_kernels PUBLIC MPI::MPI_CXX)
 set_target_properties(mr_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -48,6 +48,7 @@ add_executable(liggghts-mr
   src_plugin/mr_args.cpp
   src_plugin/mr_links.cpp
   src_plugin/mr_dipole_settings.cpp
+  src_plugin/mr_magnetize_settings.cpp
   src_plugin/fix_mr_magnetize.cpp
   src_plugin/fix_mr_faxen.cpp
   src_plugin/pair_mr_dipole.cpp
@@ -76,7 +77,8 @@ if(MR_BUILD_TESTS)
   target_link_libraries(mr_lubrication_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   add_test(NAME mr_lubrication_tests COMMAND mr_lubrication_tests)
   # the far-field and Krylov kernels (header-only; doc/far_field.md)
-  add_executable(mr_farfield_krylov_tests tests/cpp/test_farfield_krylov.cpp)
+  add_executable(mr_farfield_krylov_tests tests/cpp/test_farfield_krylov.cpp
+    tests/cpp/test_film_solve.cpp)
   target_link_libraries(mr_farfield_krylov_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   add_test(NAME mr_farfield_krylov_tests COMMAND mr_farfield_krylov_tests)
 endif()

@@ -16,19 +16,21 @@ FixStyle(mr/magnetize,FixMRMagnetize)
 #include "mr_anderson.h"
 #include "mr_args.h"
 #include "mr_farfield.h"
+#include "mr_film_solve.h"
 #include "mr_links.h"
 #include "mr_magnetization.h"
+#include "mr_magnetize_settings.h"
 
 namespace LAMMPS_NS {
 
 class FixMRMagnetize : public Fix {
  public:
   FixMRMagnetize(class LAMMPS *, int, char **);
-  ~FixMRMagnetize();
-  int setmask();
+  ~FixMRMagnetize() {}
+  int setmask() { return FixConst::PRE_FORCE | FixConst::MIN_PRE_FORCE; }
   void post_create();
   void init();
-  void init_list(int, class NeighList *);
+  void init_list(int, class NeighList *ptr) { list_ = ptr; }
   void setup_pre_force(int);
   void pre_force(int);
   double compute_vector(int);
@@ -42,20 +44,7 @@ class FixMRMagnetize : public Fix {
   const MR::MagneticState &state() const { return st_; }
 
  private:
-  enum Mode { MODE_EXTERNAL = 0, MODE_LOCAL = 1 };
-  enum Solver { SOLVER_JACOBI = 0, SOLVER_ANDERSON = 1, SOLVER_KRYLOV = 2 };
-
-  MR::MagnetizationCurve curve_;
-  int mode_;
-  bool demag_;
-  double tolerance_;
-  int max_iter_;
-  double relax_;
-  int solver_;
-  int solve_every_;              // mode local: solve every this many steps
-  bool far_slab_;                // far_field slab (doc/far_field.md)
-  double ff_zlo_, ff_zhi_;       // the film's faces
-  MR::AppliedKind applied_;      // applied H (default) or B
+  MR::MagnetizeSettings set_;    // the keywords (mr_magnetize_settings.h)
   bool warned_applied_;
 
   MR::ScalarArg Harg_[3];
@@ -70,7 +59,6 @@ class FixMRMagnetize : public Fix {
 
   std::vector<double> newmom_;  // targets of the last sweep
   MR::AndersonMixer mixer_;     // solver anderson: its history (owned atoms, 3 per atom)
-  double target_scale_;         // largest target of the last sweep
   int last_iterations_;
   double last_residual_;
   int n_unconverged_;
@@ -80,20 +68,20 @@ class FixMRMagnetize : public Fix {
   void update_moments(bool force);
   void set_external_moments();
   void solve_local();
-  double local_sweep();
+  double local_sweep(double &scale);
   void apply_sweep();
   void check_group_overlap();
-  // far field: Ms of the moments v (3 per local atom; all ranks), the film's checks
-  double film_Ms(const std::vector<double> &v) const;
-  double far_rc() const;
+  bool reset_diverged();
+  bool count_unconverged();
+  // far field and solver krylov (mr_film_solve.h): the group's atoms, the film, its checks
+  MR::GroupAtoms group_atoms() const;
+  MR::FilmSlab film() const;
+  double global_sum(double v) const;
   void check_film();
-  void far_field_offsets(double Ms, std::vector<double> &dHz) const;
-  // solver krylov: T v (the truncated sum and the far-field term, no H0; ghost
-  // communication inside), the global dot product and the solve
+  // solver krylov: T v (the truncated sum and the far-field term, no H0; the ghost
+  // communication inside)
   void apply_T(const std::vector<double> &v, std::vector<double> &Tv);
-  double global_dot(const std::vector<double> &a, const std::vector<double> &b) const;
   void solve_krylov();
-  void moments_to_vector(std::vector<double> &v) const;
   void vector_to_moments(const std::vector<double> &v);
 };
 
