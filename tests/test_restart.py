@@ -6,6 +6,8 @@ LIGGGHTS recomputes all forces at the start of every `run` command, velocity-dep
 so `run 2N` and `run N` + `run N` differ by a physical (not round-off) amount. The restart
 itself must add nothing to that: it is compared with `run N` + `run N` to round-off, and with
 `run 2N` within the size of that one-step perturbation."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -43,7 +45,7 @@ pair_coeff * * gran
 pair_coeff * * mr/dipole
 fix wlo all wall/gran model hertz tangential history primitive type 1 zplane -15e-6
 fix whi all wall/gran model hertz tangential history primitive type 1 zplane 15e-6
-fix mag all mr/magnetize field 1500 0 7957.747 mode {mode} {model}
+fix mag all mr/magnetize field {field} mode {mode} {model}
 fix drag all mr/faxen viscosity 1e-3 couette zlo -15e-6 zhi 15e-6 vlo 0.5 0 0 vhi 0 0 0
 fix nve all nve/sphere
 timestep 2e-10
@@ -57,8 +59,14 @@ DUMP = ("dump d all custom {every} {name} id x y z vx vy vz omegax omegay omegaz
         "f_mag[1] f_mag[2] f_mag[3]\ndump_modify d sort id format \"%d" + " %.17g" * 12 + "\"\n")
 
 
+FIELD = "1500 0 7957.747"
+# far_field slab needs the field normal to the film (z); the film = the wall planes
+FILM = "far_field slab zlo -15e-6 zhi 15e-6"
+
+
 def physics(mode="external", model="", cutf=6):
-    return PHYSICS.format(mode=mode, model=model, cutf=cutf, torque=TORQUE)
+    field = "0 0 7957.747" if "far_field slab" in model else FIELD
+    return PHYSICS.format(mode=mode, model=model, cutf=cutf, torque=TORQUE, field=field)
 
 
 def final_state(path):
@@ -101,7 +109,14 @@ CASES = [("external", "", 1, 1), ("external", "", 2, 2), ("external", "", 2, 1),
          ("local", "model linear 2.0 demag sphere tolerance 1e-10", 2, 1),
          # solved every 7 steps: the restart (like the second `run`) falls between solves
          ("local", "model linear 2.0 demag sphere tolerance 1e-10 solve_every 7", 1, 1),
-         ("local", "model linear 2.0 demag sphere tolerance 1e-10 solve_every 7", 2, 1)]
+         ("local", "model linear 2.0 demag sphere tolerance 1e-10 solve_every 7", 2, 1),
+         # solver krylov with the film's term (restart record version 2)
+         ("local", f"model three_domain demag sphere solver krylov tolerance 1e-10 {FILM} "
+                   "applied B", 1, 1),
+         ("local", f"model three_domain demag sphere solver krylov tolerance 1e-10 {FILM} "
+                   "applied B", 2, 1),
+         ("local", f"model linear 2.0 demag sphere solver krylov tolerance 1e-12 {FILM} "
+                   "applied H", 1, 2)]
 
 
 @pytest.mark.parametrize("mode,model,np1,np2", CASES)
@@ -148,3 +163,68 @@ def test_restart_with_other_drag_settings_warns(tmp_path):
     msgs = " ".join(run_lmp(script, tmp_path / "again").warnings())
     assert "written with vorticity half, scheme exponential" in msgs
     assert "sets vorticity paper, scheme explicit" in msgs
+
+
+KRYLOV_FILM = f"model linear 2.0 demag sphere solver krylov tolerance 1e-10 {FILM} applied B"
+
+
+def test_restart_record_carries_the_far_field_and_solver(tmp_path):
+    """Version 2 of the fix's record: every setting; a change of any is named on both sides."""
+    _, run = restarted(tmp_path, "local", KRYLOV_FILM, 1, 1)
+    assert not [w for w in run.warnings() if "mr/magnetize" in w]   # same settings: silent
+    was = ("written with model linear (chi 2, Ms 0), mode local, demag sphere, solver krylov, "
+           "tolerance 1e-10, max_iter 50, relax 0.5, history 5, solve_every 1, far_field slab "
+           "zlo -1.5e-05 zhi 1.5e-05, applied B; this input sets")
+    for old, new, named in [("solver krylov", "solver jacobi", "solver jacobi"),
+                            ("applied B", "applied H", "applied H"),
+                            ("zhi 15e-6", "zhi 14e-6", "zhi 1.4e-05")]:
+        script = ("atom_style granular\natom_modify map array\ncommunicate single vel yes\n"
+                  "newton off\nhard_particles yes\nread_restart state.restart\n"
+                  "neighbor 1e-6 bin\n" + physics("local", KRYLOV_FILM.replace(old, new))
+                  + "run 1\n")
+        msgs = " ".join(w for w in run_lmp(script, tmp_path).warnings() if "mr/magnetize" in w)
+        assert was in msgs and named in msgs.split("this input sets")[1], (new, msgs)
+
+
+V1_FILE = Path(__file__).parent / "data" / "magnetize_v1.restart"
+# tests/data/magnetize_v1.restart: written by the fix before the record's version 2 (8 atoms,
+# pair gran, fix mag all mr/magnetize field 0 0 7957.747 mode external model linear 3.0)
+V1_READ = """\
+atom_style granular
+atom_modify map array
+communicate single vel yes
+newton off
+hard_particles yes
+read_restart magnetize_v1.restart
+neighbor 1e-6 bin
+fix m1 all property/global youngsModulus peratomtype 200e9
+fix m2 all property/global poissonsRatio peratomtype 0.29
+fix m3 all property/global coefficientRestitution peratomtypepair 1 0.8
+fix m4 all property/global coefficientFriction peratomtypepair 1 0.03
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix mag all mr/magnetize field 0 0 7957.747 mode {mode} {model}
+timestep 2e-10
+run 1
+"""
+
+
+@pytest.mark.parametrize("mode,model,warned", [
+    ("external", "model linear 3.0", False),
+    ("local", "model three_domain solver krylov", True)])
+def test_restart_reads_version_1_records(tmp_path, mode, model, warned):
+    (tmp_path / V1_FILE.name).write_bytes(V1_FILE.read_bytes())
+    script = V1_READ.format(mode=mode, model=model)
+    if mode == "local":
+        script = script.replace("pair_style gran model hertz tangential history\npair_coeff * *",
+                                "pair_style hybrid/overlay gran model hertz tangential history "
+                                "mr/dipole\npair_coeff * * gran\npair_coeff * * mr/dipole")
+    run = run_lmp(script, tmp_path)
+    msgs = [w for w in run.warnings() if "mr/magnetize" in w]
+    if not warned:
+        assert not msgs, msgs
+        return
+    # a version 1 record names model, mode and demag only, on both sides
+    assert len(msgs) == 1, msgs
+    assert ("written with model linear (chi 3, Ms 0), mode external, demag none; this input "
+            "sets model three_domain (chi 0, Ms 0), mode local, demag none." in msgs[0]), msgs
