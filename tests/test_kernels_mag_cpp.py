@@ -2,7 +2,9 @@
 (tests/cpp/test_farfield_krylov.cpp; src_plugin/mr_farfield.h, mr_krylov.h,
 mr_moment_jacobian.h; doc/far_field.md): the cap and film-minus-sphere formulas against
 quadrature, CG/GMRES against dense solves, warm starts, Newton-Krylov against a fixed
-point. CMake builds them as `mr_farfield_krylov_tests` next to `liggghts-mr`."""
+point; and of the local-solve drivers (tests/cpp/test_film_solve.cpp; src_plugin/mr_film_solve.h):
+the sweep loop, the krylov driver against the Jacobi fixed point, the film helpers. CMake builds
+them as `mr_farfield_krylov_tests` next to `liggghts-mr`."""
 from pathlib import Path
 
 import mrharness as conftest
@@ -13,4 +15,4 @@ TESTS = Path(conftest.BINARY).parent / "mr_farfield_krylov_tests"
 
 def test_farfield_krylov_unit_tests():
     out = run_gtest(TESTS)
-    assert "15 tests" in out, out[-5000:]
+    assert "21 tests" in out, out[-5000:]
