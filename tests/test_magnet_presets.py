@@ -59,7 +59,8 @@ def test_single_vars_override_the_preset(binary, tmp_path):
              applied="B", ff_zlo="2.5e-6", ff_zhi="17.5e-6")
     assert r.returncode == 0, r.output[-2000:]
     assert "magnetism = mode local, demag sphere, torque yes," in r.output
-    assert "film      = far_field slab (slab: faces zlo 2.5e-6 zhi 17.5e-6 m), applied B" in r.output
+    assert ("film      = far_field slab (slab: faces zlo 2.5e-6 zhi 17.5e-6 m), applied B"
+            in r.output)
     assert "local solve = solver jacobi," in r.output
 
 
