@@ -46,6 +46,7 @@ add_executable(liggghts-mr
   src_plugin/main.cpp
   src_plugin/mr_register.cpp
   src_plugin/mr_args.cpp
+  src_plugin/mr_pair_tables.cpp
   src_plugin/mr_links.cpp
   src_plugin/mr_dipole_settings.cpp
   src_plugin/mr_magnetize_settings.cpp

@@ -19,6 +19,7 @@
 
 #include "fix_mr_magnetize.h"
 #include "mr_args.h"
+#include "mr_pair_tables.h"
 #include "mr_links.h"
 #include "mr_register.h"
 
@@ -43,20 +44,7 @@ PairMRDipole::PairMRDipole(LAMMPS *lmp)
 
 PairMRDipole::~PairMRDipole()
 {
-  if (allocated) {
-    memory->destroy(setflag);
-    memory->destroy(cutsq);
-  }
-}
-
-void PairMRDipole::allocate()
-{
-  allocated = 1;
-  const int n = atom->ntypes;
-  memory->create(setflag, n + 1, n + 1, "pair:setflag");
-  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) setflag[i][j] = 0;
+  MR::free_pair_tables(lmp, this);
 }
 
 void PairMRDipole::settings(int narg, char **arg)
@@ -70,7 +58,7 @@ void PairMRDipole::coeff(int narg, char **arg)
     MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff * *'), got %d extra ('%s'%s); "
             "the magnetic atoms are the groups of fix mr/magnetize", STYLE, narg - 2,
             narg > 2 ? arg[2] : "", narg > 3 ? " ..." : "");
-  if (!allocated) allocate();
+  if (!allocated) MR::allocate_pair_tables(lmp, this);
   int ilo, ihi, jlo, jhi;
   force->bounds(arg[0], atom->ntypes, ilo, ihi);
   force->bounds(arg[1], atom->ntypes, jlo, jhi);
@@ -168,21 +156,6 @@ double PairMRDipole::init_one(int i, int j)
   return 0.5 * set_.cutoff_factor * (maxrad_[i] + maxrad_[j]);
 }
 
-// The neighbor cutoff was set from the radii at init; a larger atom since
-// then (insertion, growth) would miss partners.
-void PairMRDipole::check_radii()
-{
-  const double *radius = atom->radius;
-  const int *type = atom->type;
-  int bad = 0;
-  for (int i = 0; i < atom->nlocal; ++i)
-    if (radius[i] > maxrad_[type[i]] * (1.0 + 1e-12)) bad = 1;
-  int any = 0;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, world);
-  if (any)
-    MR_FAIL(lmp, "%s: a particle is now larger than the radius its type's cutoff was set for; "
-            "start a new 'run' after inserting or growing particles", STYLE);
-}
 
 // `every k`: a full evaluation is due at the first step of a run, on every
 // reneighboring (atom indices change), when any moment changed, when per-atom
@@ -202,7 +175,7 @@ void PairMRDipole::compute(int eflag, int vflag)
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
 
-  if (neighbor->ago == 0) check_radii();
+  if (neighbor->ago == 0) MR::check_radii_not_grown(lmp, STYLE, maxrad_);
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   // atoms whose share is added here: all (LIGGGHTS reverse-communicates ghost
@@ -430,7 +403,7 @@ void PairMRDipole::write_restart(FILE *fp)
 void PairMRDipole::read_restart(FILE *fp, const int major, const int minor)
 {
   read_restart_settings(fp, major, minor);
-  allocate();
+  MR::allocate_pair_tables(lmp, this);
   const int n = atom->ntypes;
   for (int i = 1; i <= n; ++i)
     for (int j = i; j <= n; ++j) {

@@ -67,9 +67,7 @@ class PairMRDipole : public Pair {
   std::vector<int> hlocal_;
   bigint hbuilt_;  // step the halo list was built, -1: none
 
-  void allocate();
   void set_type_radii();
-  void check_radii();
   void check_cutoff_bound();
   void add_external_torque();
   bool evaluation_due() const;

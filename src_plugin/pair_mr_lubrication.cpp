@@ -14,6 +14,7 @@
 #include "update.h"
 
 #include "mr_args.h"
+#include "mr_pair_tables.h"
 
 using namespace LAMMPS_NS;
 
@@ -37,20 +38,7 @@ PairMRLubrication::PairMRLubrication(LAMMPS *lmp) : Pair(lmp), viscosity_set_(fa
 
 PairMRLubrication::~PairMRLubrication()
 {
-  if (allocated) {
-    memory->destroy(setflag);
-    memory->destroy(cutsq);
-  }
-}
-
-void PairMRLubrication::allocate()
-{
-  allocated = 1;
-  const int n = atom->ntypes;
-  memory->create(setflag, n + 1, n + 1, "pair:setflag");
-  memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) setflag[i][j] = 0;
+  MR::free_pair_tables(lmp, this);
 }
 
 void PairMRLubrication::settings(int narg, char **arg)
@@ -94,7 +82,7 @@ void PairMRLubrication::coeff(int narg, char **arg)
   if (narg != 2)
     MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff I J'), got %d extra ('%s'%s)",
             STYLE, narg - 2, narg > 2 ? arg[2] : "", narg > 3 ? " ..." : "");
-  if (!allocated) allocate();
+  if (!allocated) MR::allocate_pair_tables(lmp, this);
   int ilo, ihi, jlo, jhi;
   force->bounds(arg[0], atom->ntypes, ilo, ihi);
   force->bounds(arg[1], atom->ntypes, jlo, jhi);
@@ -212,19 +200,6 @@ double PairMRLubrication::init_one(int i, int j)
   return (maxrad_[i] + maxrad_[j]) * (1.0 + 0.5 * s_.g_max);
 }
 
-// The neighbor cutoff was set from the radii at init.
-void PairMRLubrication::check_radii()
-{
-  const double *radius = atom->radius;
-  const int *type = atom->type;
-  int bad = 0, any = 0;
-  for (int i = 0; i < atom->nlocal; ++i)
-    if (radius[i] > maxrad_[type[i]] * (1.0 + 1e-12)) bad = 1;
-  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, world);
-  if (any)
-    MR_FAIL(lmp, "%s: a particle is now larger than the radius its type's cutoff was set for; "
-            "start a new 'run' after inserting or growing particles", STYLE);
-}
 
 // Prefactors of each pair of types whose atoms all have one radius (the usual case: no
 // recomputation when a list mixes MR and wall spheres); trad_[t] is that radius, or -1.
@@ -250,7 +225,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
 {
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
-  if (neighbor->ago == 0) check_radii();
+  if (neighbor->ago == 0) MR::check_radii_not_grown(lmp, STYLE, maxrad_);
 
   double **x = atom->x, **v = atom->v, **f = atom->f;
   double **omega = atom->omega, **torque = atom->torque;

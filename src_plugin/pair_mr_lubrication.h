@@ -41,10 +41,8 @@ class PairMRLubrication : public Pair {
   std::vector<int> bj_;
   std::vector<double> brsq_, binv_r_, binv_xe_, bL_;
 
-  void allocate();
   void set_type_properties();
   void check_stability();
-  void check_radii();
   void widen_ghost_shell();
   void set_type_prefactors();
 };
