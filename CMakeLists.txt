@@ -39,9 +39,10 @@ if(VTK_FOUND)
   message(STATUS "VTK ${VTK_VERSION} found")
 endif()
 
-# The physics kernels: no LIGGGHTS dependency (the halo's all-gather uses MPI).
+# The physics kernels: no LIGGGHTS dependency (the halo's exchange uses MPI).
 add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp src_plugin/mr_local_field.cpp
-  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp)
+  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp
+  src_plugin/mr_halo_exchange.cpp)
 target_include_directories(mr_kernels PUBLIC src_plugin)
 target_link_libraries(mr_kernels PUBLIC MPI::MPI_CXX)
 set_target_properties(mr_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -25,8 +25,9 @@ void DipoleSettings::parse(LAMMPS *lmp, const char *style, int narg, char **arg)
   while (iarg < narg) {
     const char *kw = arg[iarg];
     if (strcmp(kw, "cutoff_factor") != 0 && strcmp(kw, "torque") != 0 &&
-        strcmp(kw, "every") != 0 && strcmp(kw, "halo") != 0)
-      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every, halo)", style, kw);
+        strcmp(kw, "every") != 0 && strcmp(kw, "halo") != 0 && strcmp(kw, "halo_stats") != 0)
+      MR_FAIL(lmp, "%s: unknown keyword '%s' (cutoff_factor, torque, every, halo, halo_stats)",
+              style, kw);
     const char *v = value_of(lmp, style, narg, arg, iarg);
     if (strcmp(kw, "cutoff_factor") == 0) {
       cutoff_factor = parse_number(lmp, style, kw, v);
@@ -38,6 +39,8 @@ void DipoleSettings::parse(LAMMPS *lmp, const char *style, int narg, char **arg)
     } else if (strcmp(kw, "every") == 0) {
       every = parse_int(lmp, style, kw, v);
       if (every < 1) MR_FAIL(lmp, "%s: every must be >= 1, got %d", style, every);
+    } else if (strcmp(kw, "halo_stats") == 0) {
+      halo_stats = parse_yes_no(lmp, style, kw, v);
     } else {  // halo
       if (strcmp(v, "auto") == 0) halo = HALO_AUTO;
       else if (strcmp(v, "yes") == 0) halo = HALO_YES;

@@ -17,8 +17,10 @@ struct DipoleSettings {
   bool torque;
   int every;             // full evaluation every this many steps
   int halo;              // HALO_*: the pair's own halo instead of LIGGGHTS' ghosts
+  bool halo_stats;       // the halo's counts at the end of each run (not in restarts)
 
-  DipoleSettings() : cutoff_factor(6.0), torque(true), every(1), halo(HALO_AUTO) {}
+  DipoleSettings()
+      : cutoff_factor(6.0), torque(true), every(1), halo(HALO_AUTO), halo_stats(false) {}
   void parse(LAMMPS_NS::LAMMPS *lmp, const char *style, int narg, char **arg);
   void write(FILE *fp) const;  // restart: cutoff_factor (double), torque every halo (int)
   // Reads them on rank 0 and broadcasts; keeps a copy for compare_with_restart (the

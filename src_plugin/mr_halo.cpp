@@ -1,5 +1,8 @@
 #include "mr_halo.h"
 
+#include <cstddef>
+#include <cstdio>
+
 #include "mr_dipole_batch.h"
 
 namespace MR {
@@ -44,92 +47,75 @@ double image_bound(double rc, double skin, const double *prd, const int *periodi
   return n;
 }
 
-void Halo::gather(MPI_Comm world, const std::vector<HaloRecord> &mine,
-                  const std::vector<int> &local, int nlocal)
+bool Halo::list_valid(MPI_Comm world, const std::vector<HaloRecord> &mine, double skin) const
 {
-  int nprocs, me;
-  MPI_Comm_size(world, &nprocs);
-  MPI_Comm_rank(world, &me);
-  const int nsend = (int)mine.size();
-  const int rec = (int)sizeof(HaloRecord);
-  std::vector<int> counts(nprocs), cr(nprocs), dr(nprocs);
-  MPI_Allgather(const_cast<int *>(&nsend), 1, MPI_INT, &counts[0], 1, MPI_INT, world);
-  int ntotal = 0;
-  for (int p = 0; p < nprocs; ++p) {
-    if (p == me) mine0_ = ntotal;
-    dr[p] = rec * ntotal, cr[p] = rec * counts[p];
-    ntotal += counts[p];
-  }
-  mine1_ = mine0_ + nsend;
-  all_.resize(ntotal + 1);
-  MPI_Allgatherv(nsend ? const_cast<HaloRecord *>(&mine[0]) : 0, rec * nsend, MPI_BYTE,
-                 &all_[0], &cr[0], &dr[0], MPI_BYTE, world);
-  all_.resize(ntotal);
-  local_ = local;
-  gidx_.assign(nlocal, -1);
-  for (int p = 0; p < nsend; ++p) gidx_[local[p]] = mine0_ + p;
+  int ok = within_half_skin(mine, built_, skin) ? 1 : 0, all = 0;
+  MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_MIN, world);
+  return all != 0;
 }
 
-void Halo::build(const double *sublo, const double *subhi, const double *prd,
-                 const int *periodic, double rc, double skin, double cutf, int nlocal,
-                 const double *const *x, const double *radius, InteractsFn interacts,
-                 const void *ctx, const double *h)
+void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRecord> &mine,
+                 const std::vector<int> &local, double rc, double skin, double cutf,
+                 int nlocal, const double *const *x, const double *radius,
+                 InteractsFn interacts, const void *ctx, const double *h)
 {
-  const int ntotal = (int)all_.size();
-  const double pad = rc + skin;
-  int nimg[3], base = 1;
-  double lo[3], hi[3];
+  MPI_Comm_rank(world, &me_);
+  const int nmine = (int)mine.size();
+  // how far owned atoms have left their subdomains (since LIGGGHTS' last exchange),
+  // the most on any rank: every rank's reach includes it
+  double over[3] = {0.0, 0.0, 0.0}, reach[3];
+  for (int d = 0; d < 3; ++d) {
+    double lo, hi;
+    subdomain_bounds(grid, d, grid.myloc[d], &lo, &hi);
+    for (int p = 0; p < nmine; ++p) {
+      const double c = pos(mine[p], d), o = c < lo ? lo - c : (c > hi ? c - hi : 0.0);
+      over[d] = o > over[d] ? o : over[d];
+    }
+  }
+  MPI_Allreduce(over, reach, 3, MPI_DOUBLE, MPI_MAX, world);
+  for (int d = 0; d < 3; ++d) reach[d] += rc + skin;
+
+  table_ = mine;
+  for (int p = 0; p < nmine; ++p) {
+    HaloRecord &r = table_[p];
+    r.owner = me_, r.index = p, r.img[0] = r.img[1] = r.img[2] = 0;
+  }
+  exchange_.borders(world, grid, reach, table_);
+  built_ = mine;
+  local_ = local;
+  gidx_.assign(nlocal, -1);
+  for (int p = 0; p < nmine; ++p) gidx_[local[p]] = p;
+
+  const int nh = (int)table_.size();
+  int base = 1;
   Bins bins;
   for (int d = 0; d < 3; ++d) {
-    lo[d] = sublo[d], hi[d] = subhi[d];
-    for (int i = 0; i < nlocal; ++i) {
-      lo[d] = x[i][d] < lo[d] ? x[i][d] : lo[d];
-      hi[d] = x[i][d] > hi[d] ? x[i][d] : hi[d];
+    double lo = nh ? pos(table_[0], d) : 0.0, hi = lo;
+    for (int e = 0; e < nh; ++e) {
+      const double v = pos(table_[e], d);
+      lo = v < lo ? v : lo, hi = v > hi ? v : hi;
+      const int a = table_[e].img[d] < 0 ? -table_[e].img[d] : table_[e].img[d];
+      base = 2 * a + 1 > base ? 2 * a + 1 : base;
     }
-    lo[d] -= pad, hi[d] += pad;
-    nimg[d] = 0;
-    if (periodic[d] && ntotal > 0) {
-      double gmin = pos(all_[0], d), gmax = gmin;
-      for (int g = 1; g < ntotal; ++g) {
-        const double v = pos(all_[g], d);
-        gmin = v < gmin ? v : gmin, gmax = v > gmax ? v : gmax;
-      }
-      nimg[d] = image_range(lo[d], hi[d], gmin, gmax, prd[d]);
-    }
-    if (2 * nimg[d] + 1 > base) base = 2 * nimg[d] + 1;
-    bins.n[d] = (int)((hi[d] - lo[d]) / (0.5 * (rc + skin)));
+    bins.n[d] = (int)((hi - lo) / (0.5 * (rc + skin)));
     if (bins.n[d] < 1) bins.n[d] = 1;
-    bins.lo[d] = lo[d];
-    bins.inv[d] = bins.n[d] / (hi[d] - lo[d]);
+    bins.lo[d] = lo;
+    bins.inv[d] = hi > lo ? bins.n[d] / (hi - lo) : 0.0;
   }
   const int *nbin = bins.n;
   const int nbins = nbin[0] * nbin[1] * nbin[2];
 
-  hg_.clear(), hshift_.clear();
-  std::vector<int> ebin, hcode;
-  for (int g = 0; g < ntotal; ++g) {
-    const HaloRecord &r = all_[g];
-    for (int sx = -nimg[0]; sx <= nimg[0]; ++sx)
-      for (int sy = -nimg[1]; sy <= nimg[1]; ++sy)
-        for (int sz = -nimg[2]; sz <= nimg[2]; ++sz) {
-          const double s[3] = {sx * prd[0], sy * prd[1], sz * prd[2]};
-          const double p[3] = {r.x + s[0], r.y + s[1], r.z + s[2]};
-          if (p[0] < lo[0] || p[0] >= hi[0] || p[1] < lo[1] || p[1] >= hi[1] || p[2] < lo[2] ||
-              p[2] >= hi[2])
-            continue;
-          int b[3];
-          hg_.push_back(g);
-          hshift_.insert(hshift_.end(), s, s + 3);
-          hcode.push_back(image_code(sx, sy, sz, base));
-          ebin.push_back(bins.of(p, b));
-        }
-  }
-  const int nh = (int)hg_.size();
   hrow_.resize(nh);
-  for (int e = 0; e < nh; ++e)
-    hrow_[e] = (hg_[e] >= mine0_ && hg_[e] < mine1_) ? local_[hg_[e] - mine0_] : nlocal;
+  std::vector<int> ebin(nh), hcode(nh);
+  for (int e = 0; e < nh; ++e) {
+    const HaloRecord &r = table_[e];
+    hrow_[e] = r.owner == me_ ? local_[r.index] : nlocal;
+    hcode[e] = image_code(r.img[0], r.img[1], r.img[2], base);
+    const double p[3] = {r.x, r.y, r.z};
+    int b[3];
+    ebin[e] = bins.of(p, b);
+  }
   pack(h);
-
   // entries sorted by bin
   std::vector<int> start(nbins + 1, 0), order(nh);
   for (int e = 0; e < nh; ++e) ++start[ebin[e] + 1];
@@ -143,7 +129,7 @@ void Halo::build(const double *sublo, const double *subhi, const double *prd,
   maxn_ = 0;
   for (int i = 0; i < nlocal; ++i) {
     hfirst_[i] = (int)hlist_.size();
-    const int gi = gidx_[i];
+    const int gi = gidx_[i];  // the owned records come first: record index = mine index
     if (gi >= 0) {
       int b[3];
       bins.of(x[i], b);
@@ -158,8 +144,9 @@ void Halo::build(const double *sublo, const double *subhi, const double *prd,
             const double *xj = xs + 4 * e;
             const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
             const double rl = cutf * (radius[i] + xj[3]) + skin;
-            if (halo_lists_pair(hrow_[e] == nlocal, hg_[e], gi, hcode[e]) &&
-                dx * dx + dy * dy + dz * dz < rl * rl && interacts(ctx, i, all_[hg_[e]]))
+            const HaloRecord &r = table_[e];
+            if (halo_lists_pair(r.owner != me_, r.index, gi, hcode[e]) &&
+                dx * dx + dy * dy + dz * dz < rl * rl && interacts(ctx, i, r))
               hlist_.push_back(e);
           }
         }
@@ -168,19 +155,75 @@ void Halo::build(const double *sublo, const double *subhi, const double *prd,
     maxn_ = n > maxn_ ? n : maxn_;
   }
   hfirst_[nlocal] = (int)hlist_.size();
-  built_ = all_;
+  stats_.builds += 1;
+  count_exchange();
+}
+
+void Halo::refresh(MPI_Comm world, const std::vector<HaloRecord> &mine, const double *h)
+{
+  for (size_t p = 0; p < mine.size(); ++p) {
+    HaloRecord &r = table_[p];
+    const int owner = r.owner, index = r.index;
+    r = mine[p];
+    r.owner = owner, r.index = index, r.img[0] = r.img[1] = r.img[2] = 0;
+  }
+  exchange_.forward(world, table_);
+  pack(h);
+  count_exchange();
+}
+
+void Halo::count_exchange()
+{
+  const double held = (double)table_.size();
+  stats_.exchanges += 1;
+  stats_.sent += exchange_.bytes_sent(), stats_.recv += exchange_.bytes_recv();
+  stats_.held_sum += held;
+  stats_.held_max = held > stats_.held_max ? held : stats_.held_max;
+}
+
+double Halo::memory_bytes() const
+{
+  const double rec = sizeof(HaloRecord);
+  return rec * (table_.capacity() + built_.capacity()) +
+         sizeof(int) * (gidx_.capacity() + local_.capacity() + hrow_.capacity() +
+                        hfirst_.capacity() + hlist_.capacity()) +
+         sizeof(double) * (xs_.capacity() + ms_.capacity() + mh_.capacity()) +
+         exchange_.memory_bytes();
+}
+
+void Halo::stats_line(MPI_Comm world, char *buf, int n) const
+{
+  int nprocs;
+  MPI_Comm_size(world, &nprocs);
+  const double ex = stats_.exchanges > 0 ? stats_.exchanges : 1.0;
+  // the all-gather received every other rank's records, without the exchange's fields
+  const double nmine = (double)built_.size();
+  double ntot = 0.0;
+  MPI_Allreduce(const_cast<double *>(&nmine), &ntot, 1, MPI_DOUBLE, MPI_SUM, world);
+  const double v[6] = {stats_.held_sum / ex, stats_.held_max, stats_.sent / ex,
+                       stats_.recv / ex, (ntot - nmine) * offsetof(HaloRecord, owner),
+                       memory_bytes()};
+  double vmax[6], vsum[6];
+  MPI_Allreduce(const_cast<double *>(v), vmax, 6, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(const_cast<double *>(v), vsum, 6, MPI_DOUBLE, MPI_SUM, world);
+  snprintf(buf, n,
+           "halo_stats ranks %d records %.0f exchanges %.0f builds %.0f | per rank and exchange, "
+           "max mean: held %.0f %.1f held_peak %.0f %.1f sent_bytes %.0f %.1f recv_bytes %.0f "
+           "%.1f allgather_recv_bytes %.0f %.1f | memory_bytes %.0f %.1f",
+           nprocs, ntot, stats_.exchanges, stats_.builds, vmax[0], vsum[0] / nprocs, vmax[1],
+           vsum[1] / nprocs, vmax[2], vsum[2] / nprocs, vmax[3], vsum[3] / nprocs, vmax[4],
+           vsum[4] / nprocs, vmax[5], vsum[5] / nprocs);
 }
 
 void Halo::pack(const double *h)
 {
-  const int nh = (int)hg_.size();
+  const int nh = (int)table_.size();
   xs_.resize(4 * (size_t)nh + 4);
   ms_.resize(4 * (size_t)nh + 4);
   mh_.resize(nh + 1);
   for (int e = 0; e < nh; ++e) {
-    const HaloRecord &r = all_[hg_[e]];
-    const double *s = &hshift_[3 * (size_t)e];
-    const double p[3] = {r.x + s[0], r.y + s[1], r.z + s[2]};
+    const HaloRecord &r = table_[e];
+    const double p[3] = {r.x, r.y, r.z};
     pack_atom(p, r.R, r.m, h, &xs_[4 * e], &ms_[4 * e], &mh_[e]);  // flag 1: all have moments
   }
 }

@@ -256,6 +256,19 @@ void PairMRDipole::compute(int eflag, int vflag)
   // moments along their own fix's applied field (mode external): m x B_ext = 0
   if (set_.torque && !aligned_) add_external_torque();
   if (vflag_fdotr) virial_fdotr_compute();
+  // every rank computes the last step of the run: the counts' reduction meets there
+  if (halo_ && set_.halo_stats && update->ntimestep == update->laststep) print_halo_stats();
+}
+
+// keyword halo_stats (doc/pair_mr_dipole.md): the counts of this run, then reset
+void PairMRDipole::print_halo_stats()
+{
+  char line[640];
+  halo_list_.stats_line(world, line, sizeof(line));
+  halo_list_.reset_stats();
+  if (comm->me != 0) return;
+  if (screen) fprintf(screen, "%s: %s\n", STYLE, line);
+  if (logfile) fprintf(logfile, "%s: %s\n", STYLE, line);
 }
 
 int PairMRDipole::pack_reverse_comm(int n, int first, double *buf)
@@ -341,8 +354,9 @@ void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const d
                    dz[k]);
 }
 
-// Own halo (keyword halo, mr_halo.h): the magnetic atoms of all ranks and their
-// periodic images within reach; the partner list is rebuilt when LIGGGHTS reneighbors
+// Own halo (keyword halo, mr_halo.h): the magnetic atoms and periodic images within
+// reach of this subdomain, by the staged exchange; the partner list is rebuilt when
+// LIGGGHTS reneighbors
 // or an atom has moved skin/2. Rows 0..nlocal-1 of acc_ are the owned atoms, row
 // nlocal takes the shares of other ranks' atoms (dropped).
 void PairMRDipole::evaluate_halo(const double *h)
@@ -357,17 +371,21 @@ void PairMRDipole::evaluate_halo(const double *h)
     if (mom[i][0] == 0.0 && mom[i][1] == 0.0 && mom[i][2] == 0.0) continue;
     const MR::HaloRecord r = {x[i][0], x[i][1], x[i][2], radius[i],
                               {mom[i][0], mom[i][1], mom[i][2]}, atom->tag[i], atom->type[i],
-                              atom->mask[i], atom->molecule ? atom->molecule[i] : -1};
+                              atom->mask[i], atom->molecule ? atom->molecule[i] : -1,
+                              0, 0, {0, 0, 0}};  // owner, index, img: set by the halo
     hsend_.push_back(r);
     hlocal_.push_back(i);
   }
-  halo_list_.gather(world, hsend_, hlocal_, nlocal);
-  if (hbuilt_ >= 0 && neighbor->lastcall <= hbuilt_ && halo_list_.list_valid(neighbor->skin)) {
-    halo_list_.pack(h);
+  if (hbuilt_ >= 0 && neighbor->lastcall <= hbuilt_ &&
+      halo_list_.list_valid(world, hsend_, neighbor->skin)) {
+    halo_list_.refresh(world, hsend_, h);
   } else {
-    halo_list_.build(domain->sublo, domain->subhi, domain->prd, domain->periodicity,
-                     max_cutoff(), neighbor->skin, 0.5 * set_.cutoff_factor, nlocal, x, radius,
-                     &PairMRDipole::interacts, this, h);
+    halo_list_.build(world, halo_grid(), hsend_, hlocal_, max_cutoff(), neighbor->skin,
+                     0.5 * set_.cutoff_factor, nlocal, x, radius, &PairMRDipole::interacts, this,
+                     h);
+    if (!halo_list_.complete())
+      MR_FAIL(lmp, "%s: halo exchange did not end within its bound of hops (a defect: please "
+              "report it with the input)", STYLE);
     batch_.reserve(halo_list_.max_partners());
     hbuilt_ = update->ntimestep;
   }
@@ -375,7 +393,7 @@ void PairMRDipole::evaluate_halo(const double *h)
   const int *row = halo_list_.rows();
   const double cutf = 0.5 * set_.cutoff_factor;
   for (int i = 0; i < nlocal; ++i) {
-    if (halo_list_.gathered_index(i) < 0) continue;  // no moment
+    if (halo_list_.record_index(i) < 0) continue;  // no moment
     const double xi[4] = {x[i][0], x[i][1], x[i][2], radius[i]};
     const int *jl = halo_list_.partners(i);
     const int jn = halo_list_.num_partners(i);
@@ -387,7 +405,22 @@ void PairMRDipole::evaluate_halo(const double *h)
   if (h) MR::rotate_torques(h, nlocal, &acc_[0]);
 }
 
-// Owned atom i and gathered atom g are partners for this pair style: the type
+// LIGGGHTS' processor grid for the staged exchange (orthogonal box: own_halo).
+MR::HaloGrid PairMRDipole::halo_grid() const
+{
+  MR::HaloGrid g;
+  const double *split[3] = {comm->xsplit, comm->ysplit, comm->zsplit};
+  for (int d = 0; d < 3; ++d) {
+    g.procgrid[d] = comm->procgrid[d], g.myloc[d] = comm->myloc[d];
+    g.procneigh[d][0] = comm->procneigh[d][0], g.procneigh[d][1] = comm->procneigh[d][1];
+    g.periodic[d] = domain->periodicity[d];
+    g.boxlo[d] = domain->boxlo[d], g.prd[d] = domain->prd[d];
+    g.split[d].assign(split[d], split[d] + comm->procgrid[d] + 1);
+  }
+  return g;
+}
+
+// Owned atom i and record g are partners for this pair style: the type
 // pair is ours (pair_coeff, under hybrid) and neigh_modify exclude keeps it, as
 // in the neighbor lists LIGGGHTS builds for the ghost path.
 bool PairMRDipole::interacts(const void *self, int i, const MR::HaloRecord &g)

@@ -76,6 +76,8 @@ class PairMRDipole : public Pair {
   void pack_atoms(const double *h);
   void evaluate(const double *h);
   void evaluate_halo(const double *h);
+  MR::HaloGrid halo_grid() const;
+  void print_halo_stats();
   static bool interacts(const void *self, int i, const MR::HaloRecord &g);
   void add_batch(int i, int n, const double *mi, double mhi, const double *h, int newton);
 };

@@ -1,5 +1,5 @@
-"""pair_style mr/dipole `halo`: with the own halo the pair gathers the magnetic atoms of all
-ranks and their periodic images itself, so LIGGGHTS' ghost shell stays at contact range.
+"""pair_style mr/dipole `halo`: with the own halo the pair exchanges the magnetic atoms and
+periodic images within reach of each subdomain itself (more ranks: test_halo_ranks.py), so LIGGGHTS' ghost shell stays at contact range.
 Checked: the same forces, torques, energy, per-atom energy, virial and per-atom stress as
 with LIGGGHTS' ghosts (halo no), serial and on 2 ranks, with a cutoff longer than the
 periodic box; that auto takes the halo exactly when it should (fewer ghosts); and the
@@ -86,6 +86,7 @@ def test_auto_takes_the_halo_with_every_k_only(binary, tmp_path):
     ("halo", "", "halo"),
     ("halo yes", "model linear 1.0 mode local",
      "halo yes cannot serve fix mr/magnetize mode local"),
+    ("halo_stats often", "", "halo_stats"),
 ])
 def test_bad_halo(binary, tmp_path, pair, mag, msg):
     pos, rad = _config()

@@ -4,51 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "mr_halo.h"
 
 namespace {
-
-// every shift s that brings some coordinate in [gmin, gmax] into [lo, hi), brute force
-int needed_range(double lo, double hi, double gmin, double gmax, double prd)
-{
-  int need = 0;
-  for (int s = -200; s <= 200; ++s) {
-    // [gmin + s prd, gmax + s prd] meets [lo, hi)
-    if (gmax + s * prd >= lo && gmin + s * prd < hi) need = std::abs(s) > need ? std::abs(s) : need;
-  }
-  return need;
-}
-
-TEST(HaloGeometry, ImageRangeCoversEveryNeededShift)
-{
-  const double prd = 25e-6;
-  for (int k = 0; k < 400; ++k) {
-    // region of a subdomain widened by a pad from 0.1 to ~5 periods, atoms in the box
-    const double pad = prd * (0.1 + 0.0125 * k);
-    const double sub0 = prd * 0.25 * (k % 4), sub1 = sub0 + prd * 0.25;
-    const double lo = sub0 - pad, hi = sub1 + pad;
-    const double gmin = prd * 0.01 * (k % 7), gmax = prd * (0.99 - 0.01 * (k % 5));
-    const int n = MR::image_range(lo, hi, gmin, gmax, prd);
-    const int need = needed_range(lo, hi, gmin, gmax, prd);
-    EXPECT_GE(n, need) << "k " << k;
-    EXPECT_LE(n, need + 1) << "k " << k;  // at most one shift more than needed
-  }
-  // regions off to one side (owned atoms that left the box): the needed shifts are
-  // all negative, or all positive
-  for (int k = 0; k < 40; ++k) {
-    const double lo = -prd * (3.3 + 0.1 * k), hi = lo + prd * 1.2;
-    for (int side = 0; side < 2; ++side) {
-      const double a = side ? prd - hi : lo, b = side ? prd - lo : hi;
-      const int n = MR::image_range(a, b, 0.1 * prd, 0.9 * prd, prd);
-      const int need = needed_range(a, b, 0.1 * prd, 0.9 * prd, prd);
-      EXPECT_GE(n, need) << "k " << k << " side " << side;
-      EXPECT_LE(n, need + 1) << "k " << k << " side " << side;
-    }
-  }
-}
 
 TEST(HaloGeometry, EachPairListedOnce)
 {
@@ -110,8 +72,164 @@ TEST(HaloGeometry, ImageBound)
   EXPECT_EQ(MR::image_bound(15e-6, 1e-6, prd, none), 1.0);
   // cutoff_factor 1e6: 2.5 m over 125 um and 25 um periods
   const double n = MR::image_bound(2.5, 1e-6, prd, pxy);
-  EXPECT_EQ(n, (2 * std::ceil((2.5 + 1e-6) / 125e-6) + 1) * (2 * std::ceil((2.5 + 1e-6) / 25e-6) + 1));
+  EXPECT_EQ(n, (2 * std::ceil((2.5 + 1e-6) / 125e-6) + 1) *
+                   (2 * std::ceil((2.5 + 1e-6) / 25e-6) + 1));
   EXPECT_GT(n, MR::HALO_MAX_IMAGES);
 }
 
 }  // namespace
+
+// ---- the staged exchange (mr_halo_exchange.h), ranks driven in lock step in one process
+
+namespace {
+
+struct Grid3 {
+  int n[3];
+  int rank(int i, int j, int k) const
+  {
+    return ((i + n[0]) % n[0]) + n[0] * (((j + n[1]) % n[1]) + n[1] * ((k + n[2]) % n[2]));
+  }
+};
+
+// Every rank of grid n over box [0, L) with periodic flags per: the records each holds
+// after the exchange (ranks' own atoms: those in their subdomain).
+std::vector<std::vector<MR::HaloRecord>> exchange_all(const Grid3 &G, const double *L,
+                                                      const int *per, double reach,
+                                                      const std::vector<MR::HaloRecord> &atoms)
+{
+  const int P = G.n[0] * G.n[1] * G.n[2];
+  std::vector<MR::HaloGrid> grids(P);
+  std::vector<std::vector<MR::HaloRecord>> table(P);
+  std::vector<MR::HaloExchange> ex(P);
+  const double r3[3] = {reach, reach, reach};
+  for (int k = 0; k < G.n[2]; ++k)
+    for (int j = 0; j < G.n[1]; ++j)
+      for (int i = 0; i < G.n[0]; ++i) {
+        const int r = G.rank(i, j, k), loc[3] = {i, j, k};
+        MR::HaloGrid &g = grids[r];
+        for (int d = 0; d < 3; ++d) {
+          g.procgrid[d] = G.n[d], g.myloc[d] = loc[d], g.periodic[d] = per[d];
+          g.boxlo[d] = 0.0, g.prd[d] = L[d];
+          for (int s = 0; s <= G.n[d]; ++s) g.split[d].push_back((double)s / G.n[d]);
+          int lm[3] = {i, j, k}, lp[3] = {i, j, k};
+          --lm[d], ++lp[d];
+          g.procneigh[d][0] = G.rank(lm[0], lm[1], lm[2]);
+          g.procneigh[d][1] = G.rank(lp[0], lp[1], lp[2]);
+        }
+        ex[r].begin(g, r3);
+      }
+  for (size_t a = 0; a < atoms.size(); ++a) {
+    int loc[3];
+    const double c[3] = {atoms[a].x, atoms[a].y, atoms[a].z};
+    for (int d = 0; d < 3; ++d) loc[d] = (int)(c[d] / L[d] * G.n[d]);
+    const int r = G.rank(loc[0], loc[1], loc[2]);
+    MR::HaloRecord rec = atoms[a];
+    rec.owner = r, rec.index = (int)table[r].size();
+    table[r].push_back(rec);
+  }
+  std::vector<std::vector<MR::HaloRecord>> out(P);
+  for (int d = 0; d < 3; ++d) {
+    for (int r = 0; r < P; ++r) ex[r].begin_dim(table[r], d);
+    for (bool more = true; more;) {
+      int sent = 0;
+      for (int dir = 0; dir < 2; ++dir) {
+        for (int r = 0; r < P; ++r) sent += ex[r].select(table[r], dir, out[r]);
+        // what r sent to procneigh[d][dir] arrives there from its other side
+        std::vector<std::vector<MR::HaloRecord>> in(P);
+        for (int r = 0; r < P; ++r) in[grids[r].procneigh[d][dir]] = out[r];
+        for (int r = 0; r < P; ++r)
+          ex[r].receive(table[r], dir, in[r].empty() ? 0 : &in[r][0], (int)in[r].size());
+      }
+      for (int r = 0; r < P; ++r) more = ex[r].end_hop(sent != 0);
+      for (int r = 0; r < P; ++r) EXPECT_TRUE(ex[r].complete());
+    }
+  }
+  return table;
+}
+
+// (atom, shift) as one number, |shift| <= 5
+long key(int tag, const int *s) { return ((tag * 11L + s[0] + 5) * 11 + s[1] + 5) * 11 + s[2] + 5; }
+
+}  // namespace
+
+TEST(HaloExchange, CrossingImages)
+{
+  bool blocked;
+  EXPECT_EQ(MR::crossing_images(0, 3, 0, true, &blocked), 1);
+  EXPECT_FALSE(blocked);
+  EXPECT_EQ(MR::crossing_images(2, 3, 1, true, &blocked), -1);
+  EXPECT_EQ(MR::crossing_images(1, 3, 0, true, &blocked), 0);
+  EXPECT_EQ(MR::crossing_images(0, 3, 1, false, &blocked), 0);
+  EXPECT_FALSE(blocked);
+  EXPECT_EQ(MR::crossing_images(0, 3, 0, false, &blocked), 1);
+  EXPECT_TRUE(blocked);
+  EXPECT_EQ(MR::crossing_images(0, 1, 1, true, &blocked), -1);  // one rank: to itself
+}
+
+// Each rank holds exactly the images (atom, shift) within reach of its subdomain, each
+// once, shifted by img periods: for reaches within a subdomain, past it (several hops)
+// and past the box (images of a rank's own atoms), on grids with 1, 2 and 3 ranks along
+// a dimension, periodic and not.
+TEST(HaloExchange, HoldsEveryImageWithinReachOnce)
+{
+  const double L[3] = {30.0, 20.0, 12.0};
+  std::vector<MR::HaloRecord> atoms;
+  unsigned s = 12345u;
+  for (int a = 0; a < 150; ++a) {
+    double c[3];
+    for (int d = 0; d < 3; ++d) {
+      s = s * 1103515245u + 12345u;
+      c[d] = L[d] * ((s >> 8) % 100000) / 100000.0;
+    }
+    MR::HaloRecord r = {c[0], c[1], c[2], 1.0, {0, 0, 1}, a + 1, 1, 1, -1, 0, 0, {0, 0, 0}};
+    atoms.push_back(r);
+  }
+  const int grids[4][3] = {{3, 2, 1}, {1, 1, 1}, {2, 3, 2}, {3, 1, 2}};
+  const int pers[2][3] = {{1, 1, 0}, {1, 0, 1}};
+  const double reaches[3] = {2.5, 8.0, 23.0};
+  for (int gi = 0; gi < 4; ++gi)
+    for (int pi = 0; pi < 2; ++pi)
+      for (int ri = 0; ri < 3; ++ri) {
+        const Grid3 G = {{grids[gi][0], grids[gi][1], grids[gi][2]}};
+        const double reach = reaches[ri];
+        const std::vector<std::vector<MR::HaloRecord>> held =
+            exchange_all(G, L, pers[pi], reach, atoms);
+        for (int k = 0; k < G.n[2]; ++k)
+          for (int j = 0; j < G.n[1]; ++j)
+            for (int i = 0; i < G.n[0]; ++i) {
+              const int r = G.rank(i, j, k), loc[3] = {i, j, k};
+              double lo[3], hi[3];
+              for (int d = 0; d < 3; ++d) {
+                lo[d] = L[d] * loc[d] / G.n[d] - reach;
+                hi[d] = L[d] * (loc[d] + 1) / G.n[d] + reach;
+              }
+              // brute force: (tag, shift) of every image within reach
+              std::vector<long> want, got;
+              for (size_t a = 0; a < atoms.size(); ++a)
+                for (int sx = -5; sx <= 5; ++sx)
+                  for (int sy = -5; sy <= 5; ++sy)
+                    for (int sz = -5; sz <= 5; ++sz) {
+                      const int sh[3] = {sx, sy, sz};
+                      const double c[3] = {atoms[a].x, atoms[a].y, atoms[a].z};
+                      bool in = true;
+                      for (int d = 0; d < 3; ++d) {
+                        const double v = c[d] + sh[d] * L[d];
+                        in = in && (pers[pi][d] || sh[d] == 0) && v >= lo[d] && v < hi[d];
+                      }
+                      if (in) want.push_back(key(atoms[a].tag, sh));
+                    }
+              for (size_t e = 0; e < held[r].size(); ++e) {
+                const MR::HaloRecord &h = held[r][e];
+                const MR::HaloRecord &o = atoms[h.tag - 1];
+                EXPECT_NEAR(h.x, o.x + h.img[0] * L[0], 1e-12);
+                EXPECT_NEAR(h.y, o.y + h.img[1] * L[1], 1e-12);
+                EXPECT_NEAR(h.z, o.z + h.img[2] * L[2], 1e-12);
+                got.push_back(key(h.tag, h.img));
+              }
+              std::sort(want.begin(), want.end());
+              std::sort(got.begin(), got.end());
+              EXPECT_EQ(got, want) << "grid " << gi << " periodic " << pi << " reach " << reach
+                                   << " rank " << r;
+            }
+      }
+}
