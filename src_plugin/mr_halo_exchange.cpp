@@ -111,6 +111,8 @@ void HaloExchange::borders(MPI_Comm world, const HaloGrid &g, const double *reac
                            std::vector<HaloRecord> &table)
 {
   const int rec = (int)sizeof(HaloRecord);
+  int me;
+  MPI_Comm_rank(world, &me);
   begin(g, reach);
   bytes_sent_ = bytes_recv_ = 0.0;
   for (int d = 0; d < 3; ++d) {
@@ -127,7 +129,8 @@ void HaloExchange::borders(MPI_Comm world, const HaloGrid &g, const double *reac
         MPI_Sendrecv(buf_.empty() ? 0 : &buf_[0], rec * ns, MPI_BYTE, s.sendproc, 1, &rbuf_[0],
                      rec * nr, MPI_BYTE, s.recvproc, 1, world, MPI_STATUS_IGNORE);
         receive(table, dir, &rbuf_[0], nr);
-        bytes_sent_ += (double)rec * ns, bytes_recv_ += (double)rec * nr;
+        if (s.sendproc != me) bytes_sent_ += (double)rec * ns;  // not the copies to itself
+        if (s.recvproc != me) bytes_recv_ += (double)rec * nr;
         sent += ns;
       }
       int any = 0;
@@ -140,6 +143,8 @@ void HaloExchange::borders(MPI_Comm world, const HaloGrid &g, const double *reac
 void HaloExchange::forward(MPI_Comm world, std::vector<HaloRecord> &table)
 {
   const int rec = (int)sizeof(HaloRecord);
+  int me;
+  MPI_Comm_rank(world, &me);
   bytes_sent_ = bytes_recv_ = 0.0;
   for (int s = 0; s < num_swaps(); ++s) {
     pack(table, s, buf_);
@@ -148,7 +153,8 @@ void HaloExchange::forward(MPI_Comm world, std::vector<HaloRecord> &table)
     MPI_Sendrecv(buf_.empty() ? 0 : &buf_[0], rec * ns, MPI_BYTE, swaps_[s].sendproc, 2,
                  &rbuf_[0], rec * nr, MPI_BYTE, swaps_[s].recvproc, 2, world, MPI_STATUS_IGNORE);
     unpack(table, s, &rbuf_[0]);
-    bytes_sent_ += (double)rec * ns, bytes_recv_ += (double)rec * nr;
+    if (swaps_[s].sendproc != me) bytes_sent_ += (double)rec * ns;
+    if (swaps_[s].recvproc != me) bytes_recv_ += (double)rec * nr;
   }
 }
 

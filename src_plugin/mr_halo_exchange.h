@@ -80,7 +80,8 @@ class HaloExchange {
   // false: borders stopped at its bound of hops (a defect, never geometry: the pair fails)
   bool complete() const { return complete_; }
 
-  // bytes of records this rank sent and received in the last borders or forward
+  // bytes of records this rank sent to and received from other ranks in the last borders
+  // or forward (a periodic dimension of one rank: copies to itself, not counted)
   double bytes_sent() const { return bytes_sent_; }
   double bytes_recv() const { return bytes_recv_; }
   double memory_bytes() const;

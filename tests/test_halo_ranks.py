@@ -6,10 +6,9 @@ serial to 1e-12, with a 24 um cutoff longer than the subdomains and the 20 um pe
 two radii and with radii varying 3x; a 1000-step trajectory at np 4 follows the serial one
 to round-off; the halo_stats counts equal a numpy count of the images within reach of each
 subdomain, and at np 8 a rank receives at most 1/3 of what the all-gather sent it."""
-import re
-
 import numpy as np
 import pytest
+from mrpost import runner
 
 from mrtest_util import (data_header, dump_lines, random_spheres, read_dump, rel_err, run_lmp,
                          thermo_blocks, write_data)
@@ -18,19 +17,12 @@ BOX = (0.0, 60e-6, 0.0, 20e-6, 0.0, 30e-6)
 H = np.array([2000.0, -1000.0, 7958.0])
 COLS = "id x y z fx fy fz tqx tqy tqz c_pea c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]"
 GRID = {1: "1 1 1", 3: "3 1 1", 4: "2 2 1", 8: "2 2 2"}
-STATS = re.compile(r"halo_stats ranks (\d+) records (\d+) exchanges (\d+) builds (\d+) \| "
-                   r"per rank and exchange, max mean: held (\S+) (\S+) held_peak (\S+) (\S+) "
-                   r"sent_bytes (\S+) (\S+) recv_bytes (\S+) (\S+) allgather_recv_bytes (\S+) "
-                   r"(\S+) \| memory_bytes (\S+) (\S+)")
-KEYS = ("ranks records exchanges builds held_max held_mean peak_max peak_mean sent_max "
-        "sent_mean recv_max recv_mean allgather_max allgather_mean mem_max mem_mean").split()
 
 
 def halo_stats(output):
-    """The last halo_stats line of a run as a dict (KEYS)."""
-    found = STATS.findall(output)
-    assert found, output[-2000:]
-    return dict(zip(KEYS, map(float, found[-1])))
+    st = runner.halo_stats(output)
+    assert st, output[-2000:]
+    return st
 
 
 def _config(kind):
@@ -168,8 +160,10 @@ def test_halo_counts(binary, tmp_path, np_, request):
     rec = 96.0   # bytes of a record (mr_halo_exchange.h)
     assert st["records"] == len(pos) and st["exchanges"] == 1
     assert st["held_max"] == max(held) and st["held_mean"] == pytest.approx(np.mean(held))
-    # what a rank holds beyond its own records came in: bytes = records x record size
-    assert st["recv_mean"] == pytest.approx(rec * (np.mean(held) - len(pos) / np_))
+    # what a rank holds beyond its own records came in: bytes = records x record size (from
+    # other ranks; serial: copies to itself, not counted)
+    want = rec * (np.mean(held) - len(pos) / np_) if np_ > 1 else 0.0
+    assert st["recv_mean"] == pytest.approx(want)
     assert st["sent_mean"] == pytest.approx(st["recv_mean"])
     assert st["allgather_max"] == 72.0 * (len(pos) - len(pos) / np_)
     if np_ == 8:

@@ -247,6 +247,22 @@ def loop_timings(text):
     return res
 
 
+_HALO_STATS = re.compile(
+    r"halo_stats ranks (\d+) records (\d+) exchanges (\d+) builds (\d+) \| per rank and "
+    r"exchange, max mean: held (\S+) (\S+) held_peak (\S+) (\S+) sent_bytes (\S+) (\S+) "
+    r"recv_bytes (\S+) (\S+) allgather_recv_bytes (\S+) (\S+) \| memory_bytes (\S+) (\S+)")
+HALO_STATS_KEYS = ("ranks records exchanges builds held_max held_mean peak_max peak_mean "
+                   "sent_max sent_mean recv_max recv_mean allgather_max allgather_mean "
+                   "mem_max mem_mean").split()
+
+
+def halo_stats(text):
+    """The last `halo_stats` line of pair mr/dipole (keyword halo_stats yes,
+    doc/pair_mr_dipole.md) in a log as a dict (HALO_STATS_KEYS, floats); None if none."""
+    found = _HALO_STATS.findall(text or "")
+    return dict(zip(HALO_STATS_KEYS, map(float, found[-1]))) if found else None
+
+
 # at a line start, or after a helper's name ("mrcell_pack.py: ERROR: ..."); an echoed input
 # line (`if ... "print 'ERROR: ...'"`) is not an error
 _ERROR = re.compile(r"^\s*((?:[\w./-]+: )?ERROR(?: on proc \d+)?: .*)$", re.M)
