@@ -125,11 +125,12 @@ void PairMRDipole::check_cutoff_bound()
 {
   const double rc = max_cutoff(), skin = neighbor->skin;
   const double images = MR::image_bound(rc, skin, domain->prd, domain->periodicity);
-  const double entries = images * (double)atom->natoms;
+  // per rank (the staged halo and LIGGGHTS' ghosts hold a rank's share, not all atoms)
+  const double entries = images * (double)atom->natoms / comm->nprocs;
   if (images > MR::HALO_MAX_IMAGES || entries > MR::HALO_MAX_ENTRIES)
     MR_FAIL(lmp, "%s: cutoff %g m (cutoff_factor %g x largest radius %g m) plus skin %g m reaches "
-            "up to %.4g periodic images of each atom in the %g x %g x %g m box (%.4g entries for "
-            "%.0f atoms); the bound is %g images and %g entries (doc/pair_mr_dipole.md): use a "
+            "up to %.4g periodic images of each atom in the %g x %g x %g m box (%.4g entries per "
+            "rank for %.0f atoms); the bound is %g images and %g entries (doc/pair_mr_dipole.md): use a "
             "smaller cutoff_factor", STYLE, rc, set_.cutoff_factor, rc / set_.cutoff_factor, skin,
             images, domain->prd[0], domain->prd[1], domain->prd[2], entries,
             (double)atom->natoms, MR::HALO_MAX_IMAGES, MR::HALO_MAX_ENTRIES);
