@@ -35,9 +35,10 @@ message(STATUS "LIGGGHTS library: ${LIGGGHTS_LIB}")
 # VTK: LIGGGHTS' own dump custom/vtk comes with libliggghts (Debian links it to VTK 9);
 # no style here includes a VTK header, so the build does not look for VTK.
 
-# The physics kernels: no LIGGGHTS dependency (the halo's all-gather uses MPI).
+# The physics kernels: no LIGGGHTS dependency (the halo's exchange uses MPI).
 add_library(mr_kernels STATIC src_plugin/mr_magnetization.cpp src_plugin/mr_local_field.cpp
-  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp src_plugin/mr_film_solve.cpp)
+  src_plugin/mr_anderson.cpp src_plugin/mr_halo.cpp src_plugin/mr_film_solve.cpp
+  src_plugin/mr_halo_exchange.cpp)
 target_include_directories(mr_kernels PUBLIC src_plugin)
 target_link_libraries(mr_kernels PUBLIC MPI::MPI_CXX)
 set_target_properties(mr_kernels PROPERTIES POSITION_INDEPENDENT_CODE ON)
