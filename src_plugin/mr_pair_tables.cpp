@@ -3,6 +3,7 @@
 #include <mpi.h>
 
 #include "atom.h"
+#include "force.h"
 #include "lammps.h"
 #include "memory.h"
 #include "pair.h"
@@ -21,6 +22,17 @@ void allocate_pair_tables(LAMMPS *lmp, Pair *pair)
   lmp->memory->create(pair->cutsq, n + 1, n + 1, "pair:cutsq");
   for (int i = 0; i <= n; ++i)
     for (int j = 0; j <= n; ++j) pair->setflag[i][j] = 0;
+}
+
+void set_coeff_pairs(LAMMPS *lmp, Pair *pair, char **arg)
+{
+  if (!pair->allocated) allocate_pair_tables(lmp, pair);
+  const int n = lmp->atom->ntypes;
+  int ilo, ihi, jlo, jhi;
+  lmp->force->bounds(arg[0], n, ilo, ihi);
+  lmp->force->bounds(arg[1], n, jlo, jhi);
+  for (int i = ilo; i <= ihi; ++i)
+    for (int j = (jlo > i ? jlo : i); j <= jhi; ++j) pair->setflag[i][j] = 1;
 }
 
 void free_pair_tables(LAMMPS *lmp, Pair *pair)

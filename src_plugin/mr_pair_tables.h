@@ -13,6 +13,8 @@ namespace MR {
 
 // setflag (all 0) and cutsq for types 1..ntypes; sets pair->allocated.
 void allocate_pair_tables(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair);
+// pair_coeff I J of a style without coefficients: marks the type pairs (allocating first)
+void set_coeff_pairs(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair, char **arg);
 // frees them if allocated (the pair's destructor)
 void free_pair_tables(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Pair *pair);
 // error->all if any owned atom is larger than maxrad[its type] (all ranks agree)

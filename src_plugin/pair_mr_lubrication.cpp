@@ -82,12 +82,7 @@ void PairMRLubrication::coeff(int narg, char **arg)
   if (narg != 2)
     MR_FAIL(lmp, "%s: pair_coeff takes no parameters ('pair_coeff I J'), got %d extra ('%s'%s)",
             STYLE, narg - 2, narg > 2 ? arg[2] : "", narg > 3 ? " ..." : "");
-  if (!allocated) MR::allocate_pair_tables(lmp, this);
-  int ilo, ihi, jlo, jhi;
-  force->bounds(arg[0], atom->ntypes, ilo, ihi);
-  force->bounds(arg[1], atom->ntypes, jlo, jhi);
-  for (int i = ilo; i <= ihi; ++i)
-    for (int j = (jlo > i ? jlo : i); j <= jhi; ++j) setflag[i][j] = 1;
+  MR::set_coeff_pairs(lmp, this, arg);
 }
 
 void PairMRLubrication::init_style()
