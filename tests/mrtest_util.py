@@ -247,3 +247,50 @@ def three_domain_M(H):
     return np.where(H < H1, a1 * H + a2 * H * H,
                     np.where(H < H2, b0 + H * (b1 + H * (b2 + H * b3)),
                              Ms + cm1 / np.maximum(H, 1e-300)))
+
+
+# ---------------------------------------------------------------- zero-step dipole runs
+
+def dipole_run0(workdir, box, pos, radius, H, boundary="p f f", newton="off", types=None,
+                ntypes=1, fix_group="all", fix_args="", pair_args="", extra=""):
+    """`run 0` of pair_style mr/dipole with fix mr/magnetize (field H, A/m) on the spheres
+    (pos, radius) written to a data file in workdir; `extra`: lines after the header (e.g.
+    a group for fix_group). Checks that the atoms came back unchanged (none wrapped) and
+    returns (x, m, f, t, pair energy) at full precision."""
+    workdir = Path(workdir)
+    write_data(workdir / "dipoles.data", box, pos, radius, types=types, ntypes=ntypes)
+    script = (data_header("dipoles.data", boundary=boundary, newton=newton, ntypes=ntypes)
+              + extra
+              + f"fix mag {fix_group} mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} "
+              + f"{fix_args}\n"
+              + f"pair_style mr/dipole {pair_args}\npair_coeff * *\n"
+              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
+              + "thermo_modify format float %.17g\n"
+              + dump_lines() + "run 0\n")
+    run = run_lmp(script, workdir)
+    x, m, f, t, r = frame_arrays(read_dump(workdir / "dump.txt")[0][1])
+    assert len(x) == len(pos) and np.array_equal(r, radius) and np.array_equal(x, pos)
+    return x, m, f, t, thermo_blocks(run.output)[-1]["e"][0]
+
+
+def saturated_moments(m, V, H, k=0):
+    """The reference moments M V_i along H of the three-domain curve at a saturating field,
+    with M read from moment k (and checked to lie within 10 % below Ms = 1.273e6 A/m)."""
+    H = np.asarray(H, float)
+    M = np.linalg.norm(m[k]) / V[k]
+    assert 0.9 * 1.273e6 < M < 1.273e6, M
+    return M * np.asarray(V, float)[:, None] * (H / np.linalg.norm(H))
+
+
+def check_direct_sum(x, m, f, t, energy, radius, cutoff_factor, box, periodic, H, tol=1e-12):
+    """Forces, torques and pair energy of a run against direct_sum with the moments m in
+    the applied field mu0 H, to tol relative; Newton's third law over the box. Returns
+    the reference (f, t, U)."""
+    n = len(x)
+    Bext = np.tile(MU0 * np.asarray(H, float), (n, 1))
+    fref, tref, Uref, _ = direct_sum(x, m, radius, cutoff_factor, box, periodic, Bext=Bext)
+    assert rel_err(f, fref) < tol, rel_err(f, fref)
+    assert rel_err(t, tref) < tol, rel_err(t, tref)
+    assert abs(energy - Uref) < tol * abs(Uref), (energy, Uref)
+    assert np.max(np.abs(f.sum(axis=0))) < 1e-13 * np.max(np.abs(fref))
+    return fref, tref, Uref

@@ -5,9 +5,8 @@ boundary and pairs exactly at, just inside and just outside the cutoff."""
 import numpy as np
 import pytest
 
-from mrtest_util import (MU0, data_header, direct_sum, dump_lines, frame_arrays, pair_list,
-                         random_spheres, read_dump, rel_err, run_lmp, thermo_blocks,
-                         write_data)
+from mrtest_util import (MU0, check_direct_sum, dipole_run0, direct_sum, pair_list,
+                         random_spheres, rel_err, saturated_moments)
 
 BOX = (0.0, 60e-6, 0.0, 40e-6, 0.0, 30e-6)
 L = np.array([BOX[1] - BOX[0], BOX[3] - BOX[2], BOX[5] - BOX[4]])
@@ -71,16 +70,6 @@ def _check_cutoff_cases(pos, rad, f, periodic):
         assert (i, j) == (0, 1), (i, j)   # the deliberate pair exactly at rc
 
 
-def _check_against_direct_sum(run, x, m, f, t, rad, cutoff_factor, periodic, Bext):
-    """Forces, torques and pair energy of the run against the direct sum; returns its forces."""
-    fref, tref, Uref, _ = direct_sum(x, m, rad, cutoff_factor, BOX, periodic, Bext=Bext)
-    assert rel_err(f, fref) < TOL, rel_err(f, fref)
-    assert rel_err(t, tref) < TOL, rel_err(t, tref)
-    energy = thermo_blocks(run.output)[-1]["e"][0]
-    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
-    return fref
-
-
 @pytest.mark.parametrize("boundary,newton,model,halo", [
     ("p f f", "off", "three_domain", "no"),
     ("p p f", "on", "linear", "no"),
@@ -106,27 +95,11 @@ def _direct_sum_case(tmp_path, boundary, newton, model, halo, group="all"):
     periodic = tuple(c == "p" for c in boundary.split())
     pos, rad = _config(7 if model == "linear" else 3, periodic)
     n = len(pos)
-    write_data(tmp_path / "many.data", BOX, pos, rad, types=np.where(rad < 1.8e-6, 2, 1),
-               ntypes=2)
-    if model == "linear":
-        chi = 1.5
-        mag = f"model linear {chi!r} demag sphere"
-    else:
-        mag = ""
-    script = (data_header("many.data", boundary=boundary, newton=newton, ntypes=2)
-              + "group type1 type 1\n"
-              + f"fix mag {group} mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r} {mag}\n"
-              + f"pair_style mr/dipole halo {halo}\npair_coeff * *\n"
-              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
-              + "thermo_modify format float %.17g\n"
-              + dump_lines() + "run 0\n")
-    run = run_lmp(script, tmp_path)
-    frame = read_dump(tmp_path / "dump.txt")[0][1]
-    x, m, f, t, r = frame_arrays(frame)
-    assert len(x) == n
-    assert np.array_equal(r, rad)
-    # positions came back exactly (none needed wrapping)
-    assert np.array_equal(x, pos)
+    chi = 1.5
+    x, m, f, t, energy = dipole_run0(
+        tmp_path, BOX, pos, rad, H, boundary, newton, types=np.where(rad < 1.8e-6, 2, 1),
+        ntypes=2, fix_group=group, extra="group type1 type 1\n", pair_args=f"halo {halo}",
+        fix_args=f"model linear {chi!r} demag sphere" if model == "linear" else "")
     _check_cutoff_cases(pos, rad, f, periodic)
 
     # the moments: along H, proportional to R^3; for the linear model with the
@@ -138,15 +111,11 @@ def _direct_sum_case(tmp_path, boundary, newton, model, halo, group="all"):
     if model == "linear":
         mref = (chi * Hn / (1.0 + chi / 3.0)) * V[:, None] * (H / Hn)
     else:
-        M = np.linalg.norm(m[0]) / V[0]
-        assert 0.9 * 1.273e6 < M < 1.273e6   # saturated at this field (three-domain curve)
-        mref = M * V[:, None] * (H / Hn)
+        mref = saturated_moments(m, V, H)    # saturated at this field (three-domain curve)
     assert rel_err(m, mref) < 1e-14
 
+    fref, _, _ = check_direct_sum(x, mref, f, t, energy, rad, 6.0, BOX, periodic, H, TOL)
     Bext = np.tile(MU0 * H, (n, 1))
-    fref = _check_against_direct_sum(run, x, mref, f, t, rad, 6.0, periodic, Bext)
-    # Newton's third law over the whole box
-    assert np.max(np.abs(f.sum(axis=0))) < 1e-13 * np.max(np.abs(fref))
 
     # The test can see a missing image or a wrong cutoff decision: dropping the
     # periodic images or moving the cutoff changes the reference by far more than TOL.
@@ -165,19 +134,10 @@ def test_cutoff_longer_than_the_periodic_box(binary, tmp_path, halo):
     torques and energy against the direct sum over all images within the cutoff."""
     periodic = (True, True, False)
     pos, rad = _config(11, periodic)
-    n = len(pos)
-    write_data(tmp_path / "many.data", BOX, pos, rad, types=np.where(rad < 1.8e-6, 2, 1),
-               ntypes=2)
-    script = (data_header("many.data", boundary="p p f", newton="off", ntypes=2)
-              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r}\n"
-              + f"pair_style mr/dipole cutoff_factor 24 halo {halo}\npair_coeff * *\n"
-              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
-              + "thermo_modify format float %.17g\n"
-              + dump_lines() + "run 0\n")
-    run = run_lmp(script, tmp_path)
-    x, m, f, t, r = frame_arrays(read_dump(tmp_path / "dump.txt")[0][1])
-    assert np.array_equal(x, pos) and len(x) == n
-    _check_against_direct_sum(run, x, m, f, t, rad, 24.0, periodic, np.tile(MU0 * H, (n, 1)))
+    x, m, f, t, energy = dipole_run0(tmp_path, BOX, pos, rad, H, "p p f", "off",
+                                     types=np.where(rad < 1.8e-6, 2, 1), ntypes=2,
+                                     pair_args=f"cutoff_factor 24 halo {halo}")
+    check_direct_sum(x, m, f, t, energy, rad, 24.0, BOX, periodic, H, TOL)
     # the case is real: pairs farther apart than the y period take part, and a sum
     # that kept only the nearest image of each pair would differ
     I, J, d = pair_list(x, rad, 24.0, BOX, periodic)

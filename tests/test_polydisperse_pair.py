@@ -10,9 +10,8 @@ images (unequal pairs across x = 0)."""
 import numpy as np
 import pytest
 
-from mrtest_util import (MU0, data_header, direct_sum, dump_lines, frame_arrays, pair_list,
-                         random_spheres, read_dump, rel_err, run_lmp, thermo_blocks,
-                         write_data)
+from mrtest_util import (MU0, check_direct_sum, dipole_run0, direct_sum, pair_list,
+                         random_spheres, rel_err, saturated_moments)
 
 BOX = (0.0, 60e-6, 0.0, 40e-6, 0.0, 30e-6)
 H = np.array([1000.0, 500.0, 7958.0])
@@ -70,16 +69,8 @@ def test_unequal_radii_direct_sum(binary, tmp_path, boundary, newton, halo):
     pos, rad = _config(11, periodic)
     n = len(pos)
     assert rad.max() / rad.min() == 3.0
-    write_data(tmp_path / "poly.data", BOX, pos, rad)
-    script = (data_header("poly.data", boundary=boundary, newton=newton)
-              + f"fix mag all mr/magnetize field {H[0]!r} {H[1]!r} {H[2]!r}\n"
-              + f"pair_style mr/dipole halo {halo}\npair_coeff * *\n"
-              + "compute e all pe pair\nthermo_style custom step atoms c_e\n"
-              + "thermo_modify format float %.17g\n"
-              + dump_lines() + "run 0\n")
-    run = run_lmp(script, tmp_path)
-    x, m, f, t, r = frame_arrays(read_dump(tmp_path / "dump.txt")[0][1])
-    assert len(x) == n and np.array_equal(r, rad) and np.array_equal(x, pos)
+    x, m, f, t, energy = dipole_run0(tmp_path, BOX, pos, rad, H, boundary, newton,
+                                     pair_args=f"halo {halo}")
 
     # the deliberate pairs are inside or outside the cutoff as intended
     I, J, d = pair_list(pos, rad, 6.0, BOX, periodic)
@@ -92,20 +83,10 @@ def test_unequal_radii_direct_sum(binary, tmp_path, boundary, newton, halo):
     assert set(zip(I[near].tolist(), J[near].tolist())) <= {(0, 1)}
 
     # moments along H, m = M V_i with one M (saturated three-domain curve)
-    Hn = np.linalg.norm(H)
-    V = 4.0 / 3.0 * np.pi * rad ** 3
-    M = np.linalg.norm(m[0]) / V[0]
-    assert 0.9 * 1.273e6 < M < 1.273e6
-    mref = M * V[:, None] * (H / Hn)
+    mref = saturated_moments(m, 4.0 / 3.0 * np.pi * rad ** 3, H)
     assert rel_err(m, mref) < 1e-14
-
+    fref, _, _ = check_direct_sum(x, mref, f, t, energy, rad, 6.0, BOX, periodic, H, TOL)
     Bext = np.tile(MU0 * H, (n, 1))
-    fref, tref, Uref, _ = direct_sum(x, mref, rad, 6.0, BOX, periodic, Bext=Bext)
-    assert rel_err(f, fref) < TOL, rel_err(f, fref)
-    assert rel_err(t, tref) < TOL, rel_err(t, tref)
-    energy = thermo_blocks(run.output)[-1]["e"][0]
-    assert abs(energy - Uref) < TOL * abs(Uref), (energy, Uref)
-    assert np.max(np.abs(f.sum(axis=0))) < 1e-13 * np.max(np.abs(fref))
 
     # the reference can tell: cutoffs and guards from the largest or the smallest radius
     # instead of each pair's own change the forces by far more than TOL
