@@ -399,6 +399,15 @@ def lognormal_bounds(median, gsd, rmin=None, rmax=None):
     return rmin, rmax
 
 
+def lognormal_mean_volume(median, gsd, rmin, rmax):
+    """Mean sphere volume 4/3 pi E[r^3] of the lognormal truncated to [rmin, rmax]:
+    E[r^3] = e^(3 mu + 9 s^2/2) (Phi(zb - 3 s) - Phi(za - 3 s)) / (Phi(zb) - Phi(za))."""
+    mu, s = math.log(median), math.log(gsd)
+    za, zb = (math.log(rmin) - mu) / s, (math.log(rmax) - mu) / s
+    return 4.0 / 3.0 * math.pi * math.exp(3 * mu + 4.5 * s * s) * \
+        (ndtr(zb - 3 * s) - ndtr(za - 3 * s)) / (ndtr(zb) - ndtr(za))
+
+
 def sample_radii(psd, phi, volume, seed, Rp=2e-6, median=None, gsd=None, rmin=None,
                  rmax=None, table=None):
     """Radii (N,) whose total volume is closest to phi * volume, for a distribution."""
@@ -434,10 +443,7 @@ def sample_radii(psd, phi, volume, seed, Rp=2e-6, median=None, gsd=None, rmin=No
     if not cb > ca:
         raise ValueError(f"[--rmin, --rmax] = [{rmin:g}, {rmax:g}] holds no probability")
     rng = np.random.default_rng(int(seed) % 2 ** 63)
-    za, zb = (math.log(rmin) - mu) / s, (math.log(rmax) - mu) / s
-    # mean volume of the truncated lognormal: E[r^3] = e^(3 mu + 9 s^2/2) (its CDF shifted)
-    vmean = 4.0 / 3.0 * math.pi * math.exp(3 * mu + 4.5 * s * s) * \
-        (ndtr(zb - 3 * s) - ndtr(za - 3 * s)) / (cb - ca)
+    vmean = lognormal_mean_volume(median, gsd, rmin, rmax)
     out = np.empty(0)
     while _volume(out).sum() < target or len(out) == 0:
         m = int(1.1 * target / vmean) + 64

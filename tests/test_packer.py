@@ -137,6 +137,22 @@ def test_lognormal_median_and_gsd_recovered():
     assert r2.min() < med / gsd ** 1.9 and r2.max() > med * gsd ** 1.9
 
 
+def test_truncated_lognormal_mean_volume():
+    """mrcell_pack.lognormal_mean_volume against a quadrature of 4/3 pi r^3 over the
+    truncated density (1e-10), for an asymmetric truncation; untruncated: e^(9 s^2 / 2)."""
+    from scipy.integrate import quad
+
+    med, gsd, lo, hi = 1.65e-6, 1.5, 1e-6, 3.5e-6
+    mu, s = math.log(med), math.log(gsd)
+    pdf = lambda r: math.exp(-0.5 * ((math.log(r) - mu) / s) ** 2) / r  # noqa: E731
+    num = quad(lambda r: vol(r) * pdf(r), lo, hi, epsabs=0, epsrel=1e-13)[0]
+    den = quad(pdf, lo, hi, epsabs=0, epsrel=1e-13)[0]
+    assert mrcell_pack.lognormal_mean_volume(med, gsd, lo, hi) == pytest.approx(
+        num / den, rel=1e-10, abs=0)
+    assert mrcell_pack.lognormal_mean_volume(med, gsd, med / 1e3, med * 1e3) == \
+        pytest.approx(vol(med) * math.exp(4.5 * s * s), rel=1e-12, abs=0)
+
+
 def test_seed_reproducible_and_different(tmp_path):
     args = PACKER + ["--Lx", "50e-6", "--Ly", "25e-6", "--Lz", "30e-6", "--phi", "0.25",
                      "--psd", "lognormal", "--gsd", "1.4", "--id0", "100"]
