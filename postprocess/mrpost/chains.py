@@ -148,6 +148,16 @@ class ClusterAnalysis:
         s, n = np.unique(self.sizes, return_counts=True)
         return {int(a): int(b) for a, b in zip(s, n)}
 
+    def spanning_members(self) -> np.ndarray:
+        """Per particle: its cluster spans the gap (touches both walls)."""
+        span = np.array([c.spanning for c in self.clusters], bool)
+        return span[self.labels] if len(self.labels) else np.zeros(0, bool)
+
+    def contacts_per_particle(self) -> np.ndarray:
+        """Per particle: the number of particles it touches (walls not counted)."""
+        n = len(self.labels)
+        return np.bincount(self.pairs.ravel(), minlength=n)[:n] if n else np.zeros(0, int)
+
     def chains(self, min_size: int = 2) -> List[Cluster]:
         return [c for c in self.clusters if c.size >= min_size]
 

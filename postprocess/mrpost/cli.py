@@ -258,7 +258,8 @@ def cmd_psd(a):
           f"d32 {s['d32']:.4g} m; lognormal fit: median d {s['fit_median_d']:.4g} m, "
           f"gsd {s['fit_gsd']:.4g}")
     cols = [c for c in ("class", "r_lo", "r_hi", "n", "number_fraction", "volume_fraction",
-                        "moment_mean", "frac_in_chains") if c in res["classes"][0]]
+                        "moment_mean", "frac_in_chains", "frac_spanning", "mean_contacts")
+            if c in res["classes"][0]]
     print(" ".join(f"{c:>15s}" for c in cols))
     for r in res["classes"]:
         print(" ".join(f"{r[c]:15d}" if isinstance(r[c], int) else f"{r[c]:15.5g}"

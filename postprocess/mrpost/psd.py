@@ -127,11 +127,14 @@ def chain_membership(chain, min_size: int = 2) -> np.ndarray:
 
 
 def class_stats(radius, edges=None, n_classes: int = 4, moment=None, chain=None,
-                min_size: int = 2) -> list:
+                min_size: int = 2, spanning=None, contacts=None) -> list:
     """One dict per size class: radius range, count, number and volume fractions, mean
     radius; with ``moment`` ((N, 3) or (N,) magnitudes): mean |m| and mean |m|/V (the
     magnetization); with ``chain`` (boolean or cluster ids): fraction of the class in
-    chains and, for cluster ids, the mean size of the clusters its particles are in."""
+    chains and, for cluster ids, the mean size of the clusters its particles are in;
+    with ``spanning`` (boolean per particle: its cluster spans the gap): the fraction of
+    the class in spanning clusters; with ``contacts`` (touching neighbours per particle):
+    the class's mean contact number."""
     r = _radii(radius)
     edges = class_edges(r, n_classes) if edges is None else np.asarray(edges, float)
     k = classify(r, edges)
@@ -150,6 +153,13 @@ def class_stats(radius, edges=None, n_classes: int = 4, moment=None, chain=None,
         if np.asarray(chain).dtype != bool:
             _, inv, cnt = np.unique(np.asarray(chain), return_inverse=True, return_counts=True)
             csize = cnt[inv]
+    per = {}
+    for key, a in (("frac_spanning", spanning), ("mean_contacts", contacts)):
+        if a is not None:
+            a = np.asarray(a, float)
+            if len(a) != len(r):
+                raise ValueError(f"{key}: {len(a)} entries for {len(r)} radii")
+            per[key] = a
     out = []
     for c in range(len(edges) - 1):
         sel = k == c
@@ -165,6 +175,8 @@ def class_stats(radius, edges=None, n_classes: int = 4, moment=None, chain=None,
             row["frac_in_chains"] = float(inch[sel].mean()) if sel.any() else float("nan")
         if csize is not None:
             row["mean_cluster_size"] = float(csize[sel].mean()) if sel.any() else float("nan")
+        for key, a in per.items():
+            row[key] = float(a[sel].mean()) if sel.any() else float("nan")
         out.append(row)
     return out
 
@@ -175,8 +187,10 @@ def frame_psd(frame, particle_types: Sequence[int] = (1,), edges=None, n_classes
     """Size summary and class statistics of the MR particles of a dump frame.
 
     ``chain``: None (no chain statistics), True (clusters of touching particles from
-    :func:`mrpost.chains.analyse_frame`), or a boolean / cluster-id array over the
-    particles of ``particle_types`` (in frame order).  Moments are taken from the frame's
+    :func:`mrpost.chains.analyse_frame`), that function's result for this frame (a
+    :class:`~mrpost.chains.ClusterAnalysis`), or a boolean / cluster-id array over the
+    particles of ``particle_types`` (in frame order). With clusters (True or an analysis)
+    the classes also get the fraction in spanning clusters and the mean contact number.  Moments are taken from the frame's
     moment columns when present (``moment_fix`` to choose).  ``volume``: the volume the
     fraction ``phi`` refers to (the decks' Lx Ly Lz), if wanted."""
     pmask = np.isin(frame.types, list(particle_types))
@@ -185,8 +199,16 @@ def frame_psd(frame, particle_types: Sequence[int] = (1,), edges=None, n_classes
         m = frame.moments(moment_fix)[pmask]
     except KeyError:
         m = None
+    from .chains import ClusterAnalysis, analyse_frame
+    span = contacts = None
     if chain is True:
-        from .chains import analyse_frame
-        chain = analyse_frame(frame, particle_types=particle_types).labels
+        chain = analyse_frame(frame, particle_types=particle_types)
+    if isinstance(chain, ClusterAnalysis):
+        if len(chain.labels) != len(r):
+            raise ValueError(f"the cluster analysis has {len(chain.labels)} particles, the "
+                             f"frame {len(r)} of types {list(particle_types)}")
+        span, contacts = chain.spanning_members(), chain.contacts_per_particle()
+        chain = chain.labels
     return {"timestep": int(frame.timestep), "summary": size_summary(r, volume),
-            "classes": class_stats(r, edges, n_classes, m, chain)}
+            "classes": class_stats(r, edges, n_classes, m, chain, spanning=span,
+                                   contacts=contacts)}

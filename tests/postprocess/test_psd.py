@@ -142,6 +142,51 @@ def test_frame_psd():
     assert [r["frac_in_chains"] for r in out["classes"]] == [2 / 50, 0.0, 0.0]
 
 
+def _chain_frame():
+    """A gap-spanning chain of three 3 um spheres between a lower and an upper wall sphere
+    (2.5 um), a touching pair of 1 um spheres, and single 1 um and 3 um spheres."""
+    mr = [(10e-6, 5.5e-6, 3e-6), (10e-6, 11.5e-6, 3e-6), (10e-6, 17.5e-6, 3e-6),  # chain
+          (30e-6, 12e-6, 1e-6), (32e-6, 12e-6, 1e-6),                            # pair
+          (20e-6, 8e-6, 1e-6), (24e-6, 14e-6, 1e-6), (36e-6, 19e-6, 3e-6)]       # singles
+    walls = [(10e-6, 0.0, 2.5e-6, 2), (10e-6, 23e-6, 2.5e-6, 3)]
+    x = np.array([p[0] for p in mr] + [w[0] for w in walls])
+    z = np.array([p[1] for p in mr] + [w[1] for w in walls])
+    rad = np.array([p[2] for p in mr] + [w[2] for w in walls])
+    typ = np.array([1.0] * len(mr) + [w[3] for w in walls])
+    n = len(x)
+    cols = ["id", "type", "x", "y", "z", "radius"]
+    vals = [np.arange(1, n + 1.0), typ, x, np.full(n, 5e-6), z, rad]
+    return Frame(0, n, np.array([[0, 40e-6], [0, 10e-6], [-2.5e-6, 25.5e-6]]),
+                 ("pp", "ff", "ff"), cols, dict(zip(cols, vals)))
+
+
+def test_per_class_spanning_and_contacts():
+    """Classes 1 um and 3 um: in chains 2/4 and 3/4, in spanning clusters 0 and 3/4, mean
+    contacts (1 + 1 + 0 + 0)/4 and (1 + 2 + 1 + 0)/4."""
+    from mrpost.chains import analyse_frame
+
+    fr = _chain_frame()
+    res = analyse_frame(fr)
+    assert np.array_equal(res.spanning_members(), [1, 1, 1, 0, 0, 0, 0, 0])
+    assert np.array_equal(res.contacts_per_particle(), [1, 2, 1, 1, 1, 0, 0, 0])
+    edges = [0.5e-6, 2e-6, 3.5e-6]
+    for chain in (True, res):
+        rows = frame_psd(fr, edges=edges, chain=chain)["classes"]
+        assert [r["n"] for r in rows] == [4, 4]
+        assert [r["frac_in_chains"] for r in rows] == [0.5, 0.75]
+        assert [r["frac_spanning"] for r in rows] == [0.0, 0.75]
+        assert [r["mean_contacts"] for r in rows] == [0.5, 1.0]
+    # plain arrays: the same numbers from class_stats
+    rows = class_stats(fr.radius[:8], edges, spanning=res.spanning_members(),
+                       contacts=res.contacts_per_particle())
+    assert [r["frac_spanning"] for r in rows] == [0.0, 0.75]
+    assert "frac_in_chains" not in rows[0]
+    with pytest.raises(ValueError, match="frac_spanning: 3 entries for 8 radii"):
+        class_stats(fr.radius[:8], edges, spanning=[True] * 3)
+    with pytest.raises(ValueError, match="the cluster analysis has 8 particles"):
+        frame_psd(fr, edges=edges, chain=res, particle_types=(1, 2))
+
+
 @pytest.mark.parametrize("bad", [[], [1e-6, -1e-6], [np.nan]])
 def test_bad_radii_rejected(bad):
     with pytest.raises(ValueError):
