@@ -5,7 +5,11 @@ convention in the periodic directions (x by default; taken from the dump's bound
 when a frame is given). Pairs are found with ``scipy.spatial.cKDTree``: periodic
 dimensions use ``boxsize`` = box length, non-periodic ones a box size larger than the data
 extent plus twice the cutoff, so no pair is ever wrapped there. Clusters are the connected
-components of the contact graph (``scipy.sparse.csgraph.connected_components``).
+components of the contact graph (``scipy.sparse.csgraph.connected_components``). With
+``max_bond_angle`` = theta_c (degrees), only contacts whose centre-to-centre vector lies within
+theta_c of the z axis (the field) are bonds of the graph, |e_ij . e_z| >= cos theta_c: a
+suspension whose contacts percolate in every direction (a network) is then split into its
+field-aligned chains. Wall contacts (the spanning test) are taken at any angle.
 
 For each cluster: size (particles), the principal axis of the particle centres, unwrapped
 across periodic boundaries by walking the contact graph (breadth-first) so that a chain
@@ -221,12 +225,14 @@ def analyse_clusters(
     z_lo=None,
     z_hi=None,
     timestep: int = 0,
+    max_bond_angle=None,
 ) -> ClusterAnalysis:
     """Clusters of touching particles and their geometry (module docstring).
 
     ``wall_pos``/``wall_radius``/``wall_side``: wall spheres and, per sphere, -1 (lower) or
     +1 (upper). Without wall spheres, ``z_lo``/``z_hi`` give the wall planes for the spanning
-    test (None = no test on that side).
+    test (None = no test on that side). ``max_bond_angle``: contacts count as bonds only
+    within this angle (degrees) of z (None: every contact).
     """
     pos = np.asarray(pos, float).reshape(-1, 3)
     n = len(pos)
@@ -237,6 +243,12 @@ def analyse_clusters(
         L = box[:, 1] - box[:, 0]
     periodic = tuple(bool(p) for p in periodic)
     pairs = contact_pairs(pos, radius, box, periodic, tol) if n > 1 else np.zeros((0, 2), np.int64)
+    if max_bond_angle is not None and len(pairs):
+        if not 0.0 <= float(max_bond_angle) <= 90.0:
+            raise ValueError(f"max_bond_angle must lie in [0, 90] degrees, got {max_bond_angle}")
+        d = _min_image(pos[pairs[:, 1]] - pos[pairs[:, 0]], L, periodic)
+        cos = np.abs(d[:, 2]) / np.linalg.norm(d, axis=1)
+        pairs = pairs[cos >= math.cos(math.radians(float(max_bond_angle))) * (1 - 1e-12)]
     graph = (
         coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
         if n
@@ -343,12 +355,14 @@ def analyse_frame(
     periodic=None,
     z_lo=None,
     z_hi=None,
+    max_bond_angle=None,
 ) -> ClusterAnalysis:
     """Cluster analysis of a dump :class:`~mrpost.io.Frame`.
 
     MR particles are the atoms of ``particle_types``; wall spheres of ``lower_type`` and
     ``upper_type`` are used for the spanning test when present, else ``z_lo``/``z_hi``
     (default: the box z bounds). Periodicity from the boundary flags unless ``periodic``.
+    ``max_bond_angle``: as in :func:`analyse_clusters`.
     """
     types = frame.types
     pmask = np.isin(types, list(particle_types))
@@ -369,7 +383,8 @@ def analyse_frame(
             z_hi=frame.box[2, 1] if z_hi is None else z_hi,
         )
     res = analyse_clusters(
-        pos[pmask], rad[pmask], frame.box, per, tol, timestep=frame.timestep, **kw
+        pos[pmask], rad[pmask], frame.box, per, tol, timestep=frame.timestep,
+        max_bond_angle=max_bond_angle, **kw
     )
     res.index = np.nonzero(pmask)[0]  # type: ignore[attr-defined]
     return res

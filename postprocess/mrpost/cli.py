@@ -201,6 +201,7 @@ def _chain_kw(a) -> dict:
         upper_type=a.upper_type,
         z_lo=a.z_lo,
         z_hi=a.z_hi,
+        max_bond_angle=a.max_bond_angle,
     )
 
 

@@ -84,6 +84,12 @@ def _add_chain_opts(p):
         help="MR particle atom types (default 1)",
     )
     p.add_argument(
+        "--max-bond-angle",
+        type=float,
+        default=None,
+        help="contacts are chain bonds only within this angle (degrees) of z (default: all)",
+    )
+    p.add_argument(
         "--lower-type", type=int, default=TYPE_WALL_LOWER, help="lower wall atom type (default 2)"
     )
     p.add_argument(

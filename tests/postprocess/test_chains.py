@@ -137,3 +137,47 @@ def test_spanning_with_planes_only():
     assert res.clusters[0].spanning
     res = analyse_clusters(pos, R, BOX, PX, tol=0.01, z_lo=0.0, z_hi=11 * R)
     assert not res.clusters[0].spanning
+
+
+def test_max_bond_angle_splits_a_network_into_field_aligned_chains():
+    """A zig-zag of bonds at 0, 40 and 0 degrees from z, and a pair at 25 degrees across the
+    periodic x boundary: every contact joins them into 4 + 2; theta_c 30 keeps the 0 and 25
+    degree bonds only (2 + 2 + 2), theta_c 45 all, theta_c 10 the vertical bonds only."""
+    a = np.array([10e-6, 5e-6, 0.0])
+    e40 = np.array([np.sin(np.radians(40)), 0.0, np.cos(np.radians(40))])
+    zig = np.array([a, a + [0, 0, 2 * R], a + [0, 0, 2 * R] + 2 * R * e40,
+                    a + [0, 0, 4 * R] + 2 * R * e40])
+    e25 = np.array([np.sin(np.radians(25)), 0.0, np.cos(np.radians(25))])
+    p = np.array([39.5e-6, 5e-6, 20e-6])
+    q = p + 2 * R * e25
+    q[0] -= 40e-6                                  # wrapped through x = 0
+    pos = np.vstack([zig, q, p])                   # the bond points down from 4 to 5
+    assert analyse_clusters(pos, R, BOX, PX, tol=0.01).sizes.tolist() == [4, 2]
+    res = analyse_clusters(pos, R, BOX, PX, tol=0.01, max_bond_angle=30)
+    assert res.sizes.tolist() == [2, 2, 2]
+    assert res.contacts_per_particle().tolist() == [1, 1, 1, 1, 1, 1]
+    assert res.labels[4] == res.labels[5] and res.labels[0] == res.labels[1]
+    assert analyse_clusters(pos, R, BOX, PX, tol=0.01, max_bond_angle=45).sizes.tolist() == [4, 2]
+    assert analyse_clusters(pos, R, BOX, PX, tol=0.01, max_bond_angle=10).sizes.tolist() == \
+        [2, 2, 1, 1]
+    with pytest.raises(ValueError, match="max_bond_angle must lie in"):
+        analyse_clusters(pos, R, BOX, PX, max_bond_angle=95)
+
+
+def test_chains_command_max_bond_angle(tmp_path, capsys):
+    """`mrpost chains --max-bond-angle` passes the angle to the analysis: an L of three
+    spheres (bonds at 0 and 90 degrees) is one chain of 3, with 30 degrees one of 2."""
+    import json
+
+    import mrpost_synth as C
+    from mrpost import cli
+
+    pos = np.array([[10e-6, 5e-6, 0.0], [10e-6, 5e-6, 2 * R], [10e-6 + 2 * R, 5e-6, 2 * R]])
+    cols = ["id", "type", "x", "y", "z", "radius"]
+    data = dict(zip(cols, [np.arange(1, 4), np.ones(3), pos[:, 0], pos[:, 1], pos[:, 2],
+                           np.full(3, R)]))
+    path = tmp_path / "l.dump"
+    path.write_text(C.dump_text([(0, BOX, data)], cols))
+    for extra, size in (([], 3), (["--max-bond-angle", "30"], 2)):
+        assert cli.main(["chains", str(path), "--json", "--tol", "0.01", *extra]) == 0
+        assert json.loads(capsys.readouterr().out)[0]["max_size"] == size
