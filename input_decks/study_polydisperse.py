@@ -22,12 +22,16 @@ setup guard looks at Rp and Rw only).
 `run`: each (case, seed) is a one-run sweep folder OUT/<case>_s<seed>/ (study_cases.case_plan:
 a typed sweep.SweepPlan), run by sweep.run_sweeps, --jobs at a time; resumable.
 
-`table`: per run the steady wall stress (sweep.steady_stress = mrpost.stats.steady_state of
-v_tau_up) and, from the dump frames at t >= t_run/2, the chain statistics
-(mrpost.chains.analyse_frame: clusters of touching spheres, tol 0.05) and the per-size-class
-statistics (mrpost.psd.frame_psd with chain=True); means over frames per run, then mean and
-seed scatter std/sqrt(n) over seeds.  Size classes: the four number quartiles of the
-truncated parent lognormal (the same edges for every seed and frame).
+`table` (also printed after `run`): per run the steady wall and bulk stress
+(sweep.steady_stress = mrpost.stats.steady_state of v_tau_up, v_tau_bulk) and, from the dump
+frames at t >= t_run/2, the chain statistics (mrpost.chains.analyse_frame, tol 0.05) of two
+graphs: the contact network (every contact; at 28 % and this field it percolates through the
+cell) and the chains (bonds = contacts within THETA_C = 30 degrees of the field,
+max_bond_angle); the per-size-class statistics (mrpost.psd.frame_psd with the chains' and the
+network's cluster analysis); means over frames per run, then mean and seed scatter
+std/sqrt(n) over seeds.  Size classes: the four number quartiles of the truncated parent
+lognormal (the same edges for every seed and frame); mono is one class.  --json writes every
+number, --plot the figure.
 """
 import argparse
 import json
@@ -123,7 +127,7 @@ def run(a, out):
 THETA_C = 30.0        # chain bonds: contacts within 30 degrees of the field (z)
 RUN_KEYS = ("n_chains", "mean_chain_size", "weight_mean_size", "max_size", "frac_in_chains",
             "n_spanning", "frac_particles_spanning", "mean_tilt_weighted", "mean_length",
-            "mean_contacts", "net_largest", "net_contacts")
+            "mean_contacts", "net_largest", "net_contacts", "mfrac_in_chains", "mfrac_spanning")
 CLASS_KEYS = ("r_mean", "n", "frac_in_chains", "frac_spanning", "mean_contacts",
               "mean_cluster_size", "moment_mean", "net_contacts")
 SIZE_BINS = (2, 3, 5, 10, 20, 50, 100, 10 ** 9)     # chain-size bins [2], [3, 4], ...
@@ -168,6 +172,11 @@ def run_result(out, name, seed, t_run):
         sm["mean_contacts"] = float(res.contacts_per_particle().mean())
         sm["net_largest"] = net.summary()["max_size"] / max(1, len(net.labels))
         sm["net_contacts"] = float(net.contacts_per_particle().mean())
+        # the same fractions weighted by |m_i| (the magnetic volume) instead of by number
+        mag = np.linalg.norm(fr.moments()[np.isin(fr.types, [1])], axis=1)
+        sizes_of = res.sizes[res.labels]
+        sm["mfrac_in_chains"] = float(mag[sizes_of >= 2].sum() / mag.sum())
+        sm["mfrac_spanning"] = float(mag[res.spanning_members()].sum() / mag.sum())
         per.append(sm)
         for k, v in res.size_distribution().items():
             sizes[k] = sizes.get(k, 0) + v / len(frames)
@@ -270,7 +279,9 @@ def print_tables(R, S, seeds):
                   mean_length="mean chain length along its axis (um)",
                   mean_contacts="chain bonds per particle",
                   net_largest="network: largest cluster / particles (every contact)",
-                  net_contacts="network: contacts per particle (every contact)")
+                  net_contacts="network: contacts per particle (every contact)",
+                  mfrac_in_chains="fraction of the moment (magnetic volume) in chains",
+                  mfrac_spanning="fraction of the moment in spanning chains")
     for k in RUN_KEYS:
         sc = 1e6 if k == "mean_length" else 1.0
         rows.append((labels[k], lambda d, k=k, sc=sc: pm((d["chains"][k][0] * sc,
@@ -282,7 +293,7 @@ def print_tables(R, S, seeds):
         print(f"| {lab} | " + " | ".join(f(S[n]) for n in names) + " |")
     print("\n### Per size class (frames at t >= t_run/2; mean over seeds ± seed scatter)\n")
     print("| case | class | r range (um) | mean r (um) | particles | moment (A m^2) | in chains "
-          "| in spanning chains | chain bonds | mean chain size | contacts (network) |")
+          "| in spanning chains | chain bonds | size of own cluster | contacts (network) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in names:
         e = edges_for(name)
