@@ -105,23 +105,31 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
   const int *nbin = bins.n;
   const int nbins = nbin[0] * nbin[1] * nbin[2];
 
-  hrow_.resize(nh);
-  std::vector<int> ebin(nh), hcode(nh);
+  // entries sorted by bin (stable): the packed arrays, rows and lists are in this order, so
+  // the partner search and the evaluation read the bins' entries from contiguous memory;
+  // each atom's partners are the same entries in the same order as in table_'s order
+  std::vector<int> ebin(nh);
   for (int e = 0; e < nh; ++e) {
     const HaloRecord &r = table_[e];
-    hrow_[e] = r.owner == me_ ? local_[r.index] : nlocal;
-    hcode[e] = image_code(r.img[0], r.img[1], r.img[2], base);
     const double p[3] = {r.x, r.y, r.z};
     int b[3];
     ebin[e] = bins.of(p, b);
   }
-  pack(h);
-  // entries sorted by bin
-  std::vector<int> start(nbins + 1, 0), order(nh);
+  std::vector<int> start(nbins + 1, 0);
   for (int e = 0; e < nh; ++e) ++start[ebin[e] + 1];
   for (int c = 0; c < nbins; ++c) start[c + 1] += start[c];
   std::vector<int> fill(start.begin(), start.end() - 1);
-  for (int e = 0; e < nh; ++e) order[fill[ebin[e]]++] = e;
+  order_.resize(nh);
+  for (int e = 0; e < nh; ++e) order_[fill[ebin[e]]++] = e;
+  // the records in slot order too (for this build only): the candidates within reach read
+  // them from contiguous memory
+  hrow_.resize(nh);
+  std::vector<HaloRecord> slot(nh);
+  for (int k = 0; k < nh; ++k) {
+    const HaloRecord &r = slot[k] = table_[order_[k]];
+    hrow_[k] = r.owner == me_ ? local_[r.index] : nlocal;
+  }
+  pack(h);
 
   const double *xs = &xs_[0];
   hfirst_.assign(nlocal + 1, 0);
@@ -140,14 +148,15 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
           const int x0 = b[0] - 2 < 0 ? 0 : b[0] - 2;
           const int x1 = b[0] + 2 >= nbin[0] ? nbin[0] - 1 : b[0] + 2;
           for (int k = start[row + x0]; k < start[row + x1 + 1]; ++k) {
-            const int e = order[k];
-            const double *xj = xs + 4 * e;
+            const double *xj = xs + 4 * k;
             const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
             const double rl = cutf * (radius[i] + xj[3]) + skin;
-            const HaloRecord &r = table_[e];
-            if (halo_lists_pair(r.owner != me_, r.index, gi, hcode[e]) &&
-                dx * dx + dy * dy + dz * dz < rl * rl && interacts(ctx, i, r))
-              hlist_.push_back(e);
+            if (dx * dx + dy * dy + dz * dz >= rl * rl) continue;
+            const HaloRecord &r = slot[k];
+            if (halo_lists_pair(r.owner != me_, r.index, gi,
+                                image_code(r.img[0], r.img[1], r.img[2], base)) &&
+                interacts(ctx, i, r))
+              hlist_.push_back(k);
           }
         }
     }
@@ -185,8 +194,8 @@ double Halo::memory_bytes() const
 {
   const double rec = sizeof(HaloRecord);
   return rec * (table_.capacity() + built_.capacity()) +
-         sizeof(int) * (gidx_.capacity() + local_.capacity() + hrow_.capacity() +
-                        hfirst_.capacity() + hlist_.capacity()) +
+         sizeof(int) * (gidx_.capacity() + local_.capacity() + order_.capacity() +
+                        hrow_.capacity() + hfirst_.capacity() + hlist_.capacity()) +
          sizeof(double) * (xs_.capacity() + ms_.capacity() + mh_.capacity()) +
          exchange_.memory_bytes();
 }
@@ -221,10 +230,10 @@ void Halo::pack(const double *h)
   xs_.resize(4 * (size_t)nh + 4);
   ms_.resize(4 * (size_t)nh + 4);
   mh_.resize(nh + 1);
-  for (int e = 0; e < nh; ++e) {
-    const HaloRecord &r = table_[e];
+  for (int k = 0; k < nh; ++k) {  // in bin order (build)
+    const HaloRecord &r = table_[order_[k]];
     const double p[3] = {r.x, r.y, r.z};
-    pack_atom(p, r.R, r.m, h, &xs_[4 * e], &ms_[4 * e], &mh_[e]);  // flag 1: all have moments
+    pack_atom(p, r.R, r.m, h, &xs_[4 * k], &ms_[4 * k], &mh_[k]);  // flag 1: all have moments
   }
 }
 

@@ -73,8 +73,8 @@ class Halo {
   const int *partners(int i) const { return hlist_.data() + hfirst_[i]; }
   int num_partners(int i) const { return hfirst_[i + 1] - hfirst_[i]; }
   int max_partners() const { return maxn_; }
-  // packed entries (the records held) and each entry's accumulator row (owned atom, or
-  // nlocal: dropped)
+  // packed entries (the records held, in the bin order of the last build: partners() are
+  // slots of these) and each slot's accumulator row (owned atom, or nlocal: dropped)
   const double *xs() const { return xs_.data(); }
   const double *ms() const { return ms_.data(); }
   const double *mh() const { return mh_.data(); }
@@ -98,7 +98,8 @@ class Halo {
   std::vector<HaloRecord> table_, built_;  // records held (owned first); owned at the build
   std::vector<int> gidx_;                  // owned atom -> record index
   std::vector<int> local_;                 // owned records' owned indices
-  std::vector<int> hrow_, hfirst_, hlist_;  // entry rows; CSR lists
+  std::vector<int> order_;                 // slot (bin order) -> record index
+  std::vector<int> hrow_, hfirst_, hlist_;  // slots' rows; CSR lists of slots
   std::vector<double> xs_, ms_, mh_;
   int maxn_, me_;
   HaloStats stats_;
