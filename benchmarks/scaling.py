@@ -3,13 +3,17 @@
 
     .venv/bin/python benchmarks/scaling.py [--steps 1000] [--np 2] [--count-np 1,2,4,8]
         [--workdir /tmp/mr-bench-scaling] [--json out.json] [--skip-speed] [--skip-counts]
+        [--cells paper,10x10] [--reps 3] [--base /work/bin/liggghts-mr-c1104e5]
 
 speed: the project's deck input_decks/in.shear_cell (28 %, field on, every 50, halo yes,
 y periodic, pack_format data) for the paper's cell (125 x 25 x 69.6 um), replicated 10x in x,
 10x in the gap (z) and 10x in x and y, and with -var sort 0 (the atoms left in the packer's
-random order), --steps steps on --np ranks, all in one run; reported:
-the whole run's wall time (packing included), loop time (the best of --reps runs, interleaved), particle-steps/s against the paper's
-cell and LIGGGHTS' split (Pair Neigh Comm Other; LIGGGHTS 3.8 counts Modify in Other); and,
+random order), --steps steps on --np ranks, all in one run; reported: the whole run's wall
+time (packing included), loop time (the best of --reps runs, interleaved), particle-steps/s
+against the paper's cell (and, per repetition, the ratio to the reference run just before it:
+the load changes less within a repetition than between them), LIGGGHTS' split (Pair Neigh
+Comm Other; LIGGGHTS 3.8 counts Modify in Other); with --base also each cell run by another
+binary, interleaved (cell@base, against that binary's reference); and,
 since the cores are shared, the CPU seconds of the loop (all processes' CPU time of the run
 less that of the same run with 10 steps) and particle-steps per CPU-second (x ranks).
 counts: the 10x-in-x and 10x10 cells at np 1, 2, 4, 8 (oversubscribed: the counts are counted
@@ -44,13 +48,16 @@ def deck_vars(cell, steps, sort=None):
     return v
 
 
-def run_case(case, steps, np_, workdir):
-    """case: a cell name, or cell:k for -var sort k (0: the atoms in the packer's order)."""
-    cell, _, sort = case.partition(":")
+def run_case(case, steps, np_, workdir, base=None):
+    """case: a cell name, or cell:k for -var sort k (0: the atoms in the packer's order),
+    either with @base appended: run by the binary `base` (--base) instead."""
+    case_, _, at = case.partition("@")
+    cell, _, sort = case_.partition(":")
+    binary = base if at == "base" else mb.LIGGGHTS
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    wall, out, log = mb.run(mb.LIGGGHTS, mb.DECK,
-                            Path(workdir) / f"{cell}_sort{sort or 'd'}_np{np_}_{steps}",
-                            np_=np_, variables=deck_vars(cell, steps, sort or None))
+    folder = f"{cell}_sort{sort or 'd'}_{at or 'this'}_np{np_}_{steps}"
+    wall, out, log = mb.run(binary, mb.DECK, Path(workdir) / folder, np_=np_,
+                            variables=deck_vars(cell, steps, sort or None))
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
     res = dict(cell=case, np=np_, wall=wall, cpu=cpu, **runner.loop_timings(log))
@@ -98,6 +105,9 @@ def main():
     ap.add_argument("--reps", type=int, default=2, help="speed runs per cell, interleaved; best")
     ap.add_argument("--cells", default="paper,x10,gap10,10x10,paper:0,10x10:0",
                     help="cells (CELLS), cell:k with -var sort k; the first is the reference")
+    ap.add_argument("--base", default=None,
+                    help="another liggghts-mr binary (e.g. /work/bin/liggghts-mr-c1104e5): each "
+                         "cell also as cell@base, run by it, interleaved with this build's")
     ap.add_argument("--count-np", default="1,2,4,8")
     ap.add_argument("--count-cells", default="x10,10x10")
     ap.add_argument("--workdir", default="/tmp/mr-bench-scaling")
@@ -108,19 +118,23 @@ def main():
     out = dict(speed=[], counts=[], model=[])
     if not a.skip_speed:
         print(f"speed: {a.steps} steps, np {a.np}, field on, every 50, halo yes")
-        print(f"{'cell':8} {'N':>7} {'wall s':>7} {'loop s':>7} {'pstep/s':>9} {'vs ref':>8}"
+        print(f"{'cell':11} {'N':>7} {'wall s':>7} {'loop s':>7} {'pstep/s':>9} {'vs ref':>8}"
               f" {'cpu s':>7} {'pstep/cs':>9} {'vs ref':>8}"
               f" {'Pair':>6} {'Neigh':>6} {'Comm':>6} {'Other':>6}")
         cells = a.cells.split(",")
-        best, setup = {}, {}
+        if a.base:
+            cells = [c for cell in cells for c in (cell, cell + "@base")]
+        best, setup, reps = {}, {}, []
         for rep in range(a.reps):      # A B C D A B C D ...: the machine is shared
+            reps.append({})
             for cell in cells:
-                r = run_case(cell, a.steps, a.np, Path(a.workdir) / f"rep{rep}")
-                z = run_case(cell, 10, a.np, Path(a.workdir) / f"rep{rep}")
+                r = run_case(cell, a.steps, a.np, Path(a.workdir) / f"rep{rep}", a.base)
+                z = run_case(cell, 10, a.np, Path(a.workdir) / f"rep{rep}", a.base)
                 # CPU seconds of all processes (ranks, packer) for steps - 10 steps: the
                 # loop's cost, not the waits for a core that other work holds
                 r["loop_cpu"] = r["cpu"] - z["cpu"]
                 r["pss_cpu"] = r["atoms"] * (a.steps - 10) / r["loop_cpu"] * a.np
+                reps[-1][cell] = r
                 if cell not in best or r["loop_cpu"] < best[cell]["loop_cpu"]:
                     best[cell] = r
                 if cell not in setup or z["wall"] < setup[cell]["wall"]:
@@ -128,12 +142,22 @@ def main():
         for cell in cells:
             r = best[cell]
             out["speed"].append(r)
-            ref, refc = best[cells[0]]["pss"], best[cells[0]]["pss_cpu"]
-            print(f"{cell:8} {r['atoms']:7d} {r['wall']:7.1f} {r['loop']:7.2f} {r['pss']:9.3g} "
+            # the reference: the first cell run by the same binary
+            r0 = best[cells[1] if cell.endswith("@base") and a.base else cells[0]]
+            ref, refc = r0["pss"], r0["pss_cpu"]
+            print(f"{cell:11} {r['atoms']:7d} {r['wall']:7.1f} {r['loop']:7.2f} {r['pss']:9.3g} "
                   f"{r['pss'] / ref:8.3f} {r['loop_cpu']:7.2f} {r['pss_cpu']:9.3g} "
                   f"{r['pss_cpu'] / refc:8.3f} " + " ".join(
                       f"{r.get(k, 0.0):6.2f}" for k in ("Pair", "Neigh", "Comm", "Other")),
                   flush=True)
+        print("per repetition, particle-steps/s against the reference run of the same binary"
+              " (wall, CPU)")
+        for cell in cells:
+            r0c = cells[1] if cell.endswith("@base") and a.base else cells[0]
+            pairs = [(rr[cell]["pss"] / rr[r0c]["pss"], rr[cell]["pss_cpu"] / rr[r0c]["pss_cpu"])
+                     for rr in reps]
+            out.setdefault("rep_ratios", {})[cell] = pairs
+            print(f"{cell:11} " + "  ".join(f"{w:.3f} {c:.3f}" for w, c in pairs), flush=True)
     if not a.skip_counts:
         print("counts (per rank and exchange, max over ranks; 10 steps each)")
         print(f"{'cell':6} {'N':>7} {'np':>3} {'grid':>7} {'held':>7} {'model':>7} "
