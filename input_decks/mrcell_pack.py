@@ -52,7 +52,8 @@ Output (--out, included by the decks), two formats:
                 diameter and density; one command, so O(N) where N create_atoms
                 commands cost O(N^2) in LIGGGHTS 3.8.
   auto (default) is create_atoms for mono and data otherwise.
-Both start with a comment header and the variables n_packed, phi_packed.
+Both start with a comment header and the variables n_packed, phi_packed (and, for a
+radius distribution, r_packed_min: the smallest radius, read by the deck's dt guard).
 Exit status 2 with a message if the packing cannot be reached or an input is bad.
 
 Usage: mrcell_pack.py --Lx 125e-6 --Ly 25e-6 --Lz 69.6e-6 --phi 0.28 --seed 1
@@ -618,6 +619,8 @@ def main(argv=None):
               f"achieved {phi_real:.6g}, seed {a.seed}, ybound {a.ybound}\n"
               f"variable n_packed equal {n}\n"
               f"variable phi_packed equal {phi_real:.10g}\n")
+    if a.psd != "mono" and n:   # the deck's time-step guard reads it (mono: Rp)
+        header += f"variable r_packed_min equal {float(rad.min()):.17g}\n"
     write_packing(a.out, pts, rad, header, fmt, a.type, a.id0, a.rho)
     print(f"mrcell_pack.py: wrote {a.out}: {n} particles, phi {phi_real:.5f} (requested "
           f"{a.phi:.5f}), seed {a.seed}")

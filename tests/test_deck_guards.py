@@ -32,3 +32,28 @@ def test_time_step_just_below_the_rayleigh_time_passes_the_setup_check(binary, t
     r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "soft",
                 variables=dict(TINY, dt="5e-9", E="20e9", t_run="0"))
     assert r.returncode == 0
+
+
+def test_setup_check_uses_the_smallest_radius_of_a_lognormal_distribution(binary, tmp_path):
+    # median 2 um, gsd 1.5, rmin auto = median/gsd^2 = 0.889 um: the smallest packed sphere's
+    # Rayleigh time is below 0.6 of the 2 um spheres', so dt = 0.6 t_R(2 um) passes for mono
+    # and stops for lognormal, with the percentage of the smallest packed sphere
+    dt = f"{0.6 * T_RAYLEIGH:.6g}"
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "mono",
+                variables=dict(TINY, dt=dt, t_run="0"))
+    assert r.returncode == 0 and "of rayleigh time" not in r.error_message()
+    logn = dict(TINY, dt=dt, t_run="0", psd="lognormal", psd_median="2e-6", psd_gsd="1.5",
+                pack_method="fast", pack_format="data")
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "logn", variables=logn,
+                check=False)
+    assert r.returncode != 0
+    m = re.search(rf"-var dt {dt}: time-step is ([0-9.]+) % of rayleigh time", r.error_message())
+    assert m, r.output[-2000:]
+    r_min = float(re.search(r"variable r_packed_min equal (\S+)",
+                            (tmp_path / "logn" / "packing.in").read_text()).group(1))
+    assert 2e-6 / 1.5**2 <= r_min < 0.6 * 2e-6
+    assert abs(float(m.group(1)) / 100 - float(dt) / (T_RAYLEIGH * r_min / 2e-6)) < 1e-5
+    # a lower bound of 1.6 um (t_R 0.8 of the 2 um spheres') passes
+    r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path / "logn_hi",
+                variables=dict(logn, psd_rmin="1.6e-6"))
+    assert r.returncode == 0
