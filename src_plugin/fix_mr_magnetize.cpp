@@ -373,17 +373,21 @@ void FixMRMagnetize::vector_to_moments(const std::vector<double> &v)
 void FixMRMagnetize::apply_T(const std::vector<double> &v, std::vector<double> &Tv)
 {
   vector_to_moments(v);
-  const MR::DipoleAtoms atoms = {atom->x, atom->radius, fix_moment_->array_atom};
-  const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh, list_->firstneigh,
-                                  NEIGHMASK};
   const MR::FilmSlab f = set_.far_slab ? film() : MR::FilmSlab();
-  MR::field_operator(atoms, lists, group_atoms(), 0.5 * pair_->cutoff_factor(),
-                     set_.far_slab ? &f : 0, [this](double x) { return global_sum(x); }, v, Tv);
+  MR::field_operator(tensors_, fix_moment_->array_atom, group_atoms(), set_.far_slab ? &f : 0,
+                     [this](double x) { return global_sum(x); }, v, Tv);
 }
 
 void FixMRMagnetize::solve_krylov()
 {
   const MR::GroupAtoms g = group_atoms();
+  {  // the positions are fixed during the solve: the pairs' table once, at the first T v
+    const MR::DipoleAtoms atoms = {atom->x, atom->radius, fix_moment_->array_atom};
+    const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh,
+                                    list_->firstneigh, NEIGHMASK};
+    tensors_.set_pairs(atoms, lists, atom->mask, groupbit, atom->nlocal,
+                       0.5 * pair_->cutoff_factor());
+  }
   std::vector<double> m;
   MR::pack_moments(g, fix_moment_->array_atom, m);
   const MR::DotProduct dot = [this](const MR::Vec &a, const MR::Vec &b) {

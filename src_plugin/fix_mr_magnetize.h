@@ -59,6 +59,7 @@ class FixMRMagnetize : public Fix {
 
   std::vector<double> newmom_;  // targets of the last sweep
   MR::AndersonMixer mixer_;     // solver anderson: its history (owned atoms, 3 per atom)
+  MR::DipoleTensors tensors_;   // solver krylov: the pairs' field tensors of this solve
   int last_iterations_;
   double last_residual_;
   int n_unconverged_;

@@ -55,17 +55,11 @@ FilmCheck film_check(const GroupAtoms &g, const FilmSlab &f)
   return c;
 }
 
-void field_operator(const DipoleAtoms &a, const PartnerLists &l, const GroupAtoms &g,
-                    double half_cutf, const FilmSlab *f, const GlobalSum &sum, const Vec &v,
-                    Vec &Tv)
+void field_operator(DipoleTensors &t, double *const *mom, const GroupAtoms &g,
+                    const FilmSlab *f, const GlobalSum &sum, const Vec &v, Vec &Tv)
 {
-  const double zero[3] = {0.0, 0.0, 0.0};
   Tv.assign(v.size(), 0.0);
-  for (int ii = 0; ii < l.inum; ++ii) {
-    const int i = l.ilist[ii];
-    if (!g.in(i)) continue;
-    local_field(a, i, l.firstneigh[i], l.numneigh[i], l.neighmask, half_cutf, zero, &Tv[3 * i]);
-  }
+  if (!Tv.empty()) t.add_field(mom, &Tv[0]);
   if (f) {
     Vec dHz;
     film_offsets(g, *f, film_Ms(g, *f, v, sum), dHz);

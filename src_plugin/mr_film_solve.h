@@ -53,12 +53,11 @@ struct FilmCheck {
 };
 FilmCheck film_check(const GroupAtoms &g, const FilmSlab &f);
 
-// T v: the truncated dipole sum (no H0) at each group atom of the lists, from the moments
-// the views in `a` hold (the caller has put v there, ghosts included), plus with a film
-// (f non-null) its far-field term of Ms(v).
-void field_operator(const DipoleAtoms &a, const PartnerLists &l, const GroupAtoms &g,
-                    double half_cutf, const FilmSlab *f, const GlobalSum &sum, const Vec &v,
-                    Vec &Tv);
+// T v: the truncated dipole sum (no H0) at each group atom, by the pair table t of the
+// current positions (DipoleTensors: built at its first use after set_pairs), from the moments mom holds (the caller has put
+// v there, ghosts included), plus with a film (f non-null) its far-field term of Ms(v).
+void field_operator(DipoleTensors &t, double *const *mom, const GroupAtoms &g,
+                    const FilmSlab *f, const GlobalSum &sum, const Vec &v, Vec &Tv);
 
 struct MomentSolve {
   int applications;  // field evaluations

@@ -126,7 +126,8 @@ inline GmresCycle gmres_cycle(const LinearOperator &A, const Vec &r0, double bet
   const size_t n = r0.size();
   const bool pre = inv_diag && !inv_diag->empty();
   if (k < 1) k = 1;
-  if ((int)V.size() < k + 1) V.resize(k + 1);
+  // the basis grows with the steps taken (a warm-started solve takes one or two of k)
+  if (V.empty()) V.resize(1);
   for (Vec &v : V) v.resize(n);
   if (!(beta > 0.0) || max_apply < 1) return cyc;
   std::vector<double> H((k + 1) * k, 0.0), cs(k), sn(k), g(k + 1, 0.0);
@@ -143,6 +144,7 @@ inline GmresCycle gmres_cycle(const LinearOperator &A, const Vec &r0, double bet
       for (size_t q = 0; q < n; ++q) w[q] -= h * V[i][q];
     }
     const double hn = std::sqrt(dot(w, w));
+    if ((int)V.size() < j + 2) V.push_back(Vec(n, 0.0));
     if (hn > 0.0)
       for (size_t q = 0; q < n; ++q) V[j + 1][q] = w[q] / hn;
     for (int i = 0; i < j; ++i) {  // the earlier rotations on the new column
@@ -247,7 +249,7 @@ inline NewtonKrylovResult newton_krylov(const LinearOperator &T, const Vec &H0,
   m.resize(n, 0.0);
   Vec H(n), g(n), D(9 * np), R(n), rhs(n), dm(n), Tdm(n), mt(n), Ht(n), gt(n), Dt(9 * np),
       Rt(n);
-  std::vector<Vec> V, TV(restart, Vec(n));
+  std::vector<Vec> V, TV;  // TV grows with the cycle's steps, like V
   T(m, H);
   ++res.applications;
   for (size_t k = 0; k < n; ++k) H[k] += H0[k];
@@ -261,6 +263,7 @@ inline NewtonKrylovResult newton_krylov(const LinearOperator &T, const Vec &H0,
   res.residual = evaluate(m, H, g, D, R);
   int ncall = 0;  // applications within the current cycle: TV[ncall] = T v
   const LinearOperator J = [&](const Vec &v, Vec &y) {
+    if ((int)TV.size() <= ncall) TV.push_back(Vec(n));
     Vec &tv = TV[ncall++];
     T(v, tv);
     for (int i = 0; i < np; ++i) {

@@ -1,5 +1,6 @@
 #include "mr_local_field.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "mr_dipole.h"
@@ -53,6 +54,108 @@ void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
     for (int k = 0; k < 3; ++k) diff += (t[k] - mi[k]) * (t[k] - mi[k]);
     if (diff > dmax * dmax) dmax = std::sqrt(diff);
     if (mu > mmax) mmax = mu;
+  }
+}
+
+namespace {
+
+// H += p (3 (m . e) e - m), the field of the dipole m of a pair g = (e, p) of DipoleTensors
+inline void add_pair_field(const double *g, const double *m, double *H)
+{
+  const double s = 3.0 * g[3] * (g[0] * m[0] + g[1] * m[1] + g[2] * m[2]);
+  H[0] += s * g[0] - g[3] * m[0];
+  H[1] += s * g[1] - g[3] * m[1];
+  H[2] += s * g[2] - g[3] * m[2];
+}
+
+}  // namespace
+
+void DipoleTensors::set_pairs(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
+                              int groupbit, int nlocal, double half_cutf)
+{
+  a_ = a, l_ = l, mask_ = mask, groupbit_ = groupbit, nlocal_ = nlocal, half_cutf_ = half_cutf;
+  pending_ = true;
+}
+
+// The table from the views of set_pairs, adding the field of mom into H on the way.
+void DipoleTensors::build(double *const *mom, double *H)
+{
+  const DipoleAtoms &a = a_;
+  const PartnerLists &l = l_;
+  const int *mask = mask_, groupbit = groupbit_, nlocal = nlocal_;
+  const double half_cutf = half_cutf_;
+  pending_ = false;
+  size_t slots = 0;
+  for (int ii = 0; ii < l.inum; ++ii)
+    if (mask[l.ilist[ii]] & groupbit) slots += l.numneigh[l.ilist[ii]];
+  if (j_.size() < slots) j_.resize(slots), g_.resize(4 * slots);
+  rows_.clear();
+  int np = 0;
+  for (int ii = 0; ii < l.inum; ++ii) {
+    const int i = l.ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const double *xi = a.x[i];
+    const int *jlist = l.firstneigh[i];
+    const int nj = l.numneigh[i];
+    if ((int)one_j_.size() < nj) one_j_.resize(nj), one_g_.resize(4 * nj);
+    const int row[3] = {i, np, 0};
+    int none = 0;
+    double Hi[3] = {0.0, 0.0, 0.0};
+    for (int jj = 0; jj < nj; ++jj) {
+      const int j = jlist[jj] & l.neighmask;
+      const bool both = j < nlocal && (mask[j] & groupbit);
+      if (both && j < i) continue;  // stored in j's row
+      const double *xj = a.x[j];
+      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+      const double rsq = dot3(del, del);
+      const double sigma = a.radius[i] + a.radius[j];
+      const double rc = half_cutf * sigma;
+      if (rsq >= rc * rc || rsq == 0.0) continue;
+      // add_dipole_H's terms
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double reval = r > sigma ? r : sigma;
+      double *g = both ? &g_[4 * np] : &one_g_[4 * none];
+      g[0] = del[0] * rinv, g[1] = del[1] * rinv, g[2] = del[2] * rinv;
+      g[3] = 1.0 / (4.0 * PI * reval * reval * reval);
+      add_pair_field(g, mom[j], Hi);  // the first evaluation on the way
+      if (both) {
+        add_pair_field(g, mom[i], H + 3 * j);
+        j_[np++] = j;
+      } else {
+        one_j_[none++] = j;
+      }
+    }
+    rows_.insert(rows_.end(), row, row + 3);
+    rows_.back() = np;
+    std::copy(one_j_.begin(), one_j_.begin() + none, j_.begin() + np);
+    std::copy(one_g_.begin(), one_g_.begin() + 4 * none, g_.begin() + 4 * np);
+    np += none;
+    for (int k = 0; k < 3; ++k) H[3 * i + k] += Hi[k];
+  }
+  npairs_ = np;
+}
+
+void DipoleTensors::add_field(double *const *mom, double *H)
+{
+  if (pending_) {
+    build(mom, H);
+    return;
+  }
+  const int nrows = (int)rows_.size() / 3;
+  for (int r = 0; r < nrows; ++r) {
+    const int *row = &rows_[3 * r];
+    const int i = row[0], end = r + 1 < nrows ? row[3 + 1] : npairs_;
+    const double *mi = mom[i];
+    double Hi[3] = {0.0, 0.0, 0.0};
+    for (int p = row[1]; p < row[2]; ++p) {
+      const double *g = &g_[4 * p];
+      const int j = j_[p];
+      add_pair_field(g, mom[j], Hi);
+      add_pair_field(g, mi, H + 3 * j);
+    }
+    for (int p = row[2]; p < end; ++p) add_pair_field(&g_[4 * p], mom[j_[p]], Hi);
+    for (int k = 0; k < 3; ++k) H[3 * i + k] += Hi[k];
   }
 }
 

@@ -6,6 +6,8 @@
 #ifndef MR_LOCAL_FIELD_H
 #define MR_LOCAL_FIELD_H
 
+#include <vector>
+
 #include "mr_magnetization.h"
 
 namespace MR {
@@ -44,6 +46,41 @@ void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
                    double half_cutf, const MagnetizationCurve &curve, bool demag,
                    const double *H0, double *target, double &dmax, double &mmax,
                    const double *dHz = 0);
+
+// The truncated sum of local_field as a sparse operator for a solve that applies it many
+// times at fixed positions (solver krylov): each pair within the cutoff is stored once, by
+// rows of the lists' atoms, with e and p = 1 / (4 pi r_eval^3) (the same guard), so that the
+// field of m_j at i is p (3 (m_j . e) e - m_j): a few multiply-adds per pair and direction
+// instead of a square root and two divisions per list entry. Built from the full lists: a
+// pair of two owned group atoms (indices < nlocal) is kept once and adds to both; a partner
+// that is a ghost or outside the group adds to the row's atom only (its owner, or the atom
+// itself, gets the other half). add_field(mom, H) adds to H (3 per atom index) at every
+// group atom of the lists what local_field adds (H0 = 0), to round-off (the same terms
+// summed in another order). set_pairs names the atoms and lists (views that must stay valid
+// until the next add_field); that add_field builds the table in the same pass (the solve's
+// first field evaluation), the later ones reuse it.
+class DipoleTensors {
+ public:
+  void set_pairs(const DipoleAtoms &a, const PartnerLists &l, const int *mask, int groupbit,
+                 int nlocal, double half_cutf);
+  void add_field(double *const *mom, double *H);
+  int pairs() const { return npairs_; }
+
+ private:
+  // row r: atom i = rows_[3r], its two-sided pairs from rows_[3r+1], its one-sided ones
+  // from rows_[3r+2] to the next row's start
+  std::vector<int> rows_;
+  std::vector<int> j_, one_j_;     // the partner j and e (3), p of each pair; one_j_, one_g_:
+  std::vector<double> g_, one_g_;  // a row's one-sided pairs while it is built
+  int npairs_ = 0;
+  bool pending_ = false;    // set_pairs called: build at the next add_field
+  DipoleAtoms a_ = {0, 0, 0};
+  PartnerLists l_ = {0, 0, 0, 0, 0};
+  const int *mask_ = 0;
+  int groupbit_ = 0, nlocal_ = 0;
+  double half_cutf_ = 0.0;
+  void build(double *const *mom, double *H);
+};
 
 }  // namespace MR
 

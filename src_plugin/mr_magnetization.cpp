@@ -1,5 +1,6 @@
 #include "mr_magnetization.h"
 
+#include <cfloat>
 #include <cmath>
 
 namespace MR {
@@ -101,12 +102,16 @@ double solve_demag(const MagnetizationCurve &curve, double H, double N, double t
   const int max_iter = 200;
   int it = 0;
   for (; it < max_iter; ++it) {
-    const double g = M - curve.M(H - N * M);
+    const double Hin = H - N * M, fp = curve.dMdH(Hin);
+    const double g = M - curve.M(Hin);
     const double scale = M > 1.0 ? M : 1.0;
-    if (std::fabs(g) <= tol * scale) break;
+    // |g| cannot fall below the rounding of H - N M times f' (soft iron at low field:
+    // f' ~ 5e3, far above tol M): stop there too instead of bisecting the bracket down
+    const double floor = 4.0 * DBL_EPSILON * (fp * (H + N * M) + M);
+    if (std::fabs(g) <= tol * scale || std::fabs(g) <= floor) break;
     if (g > 0.0) hi = M;
     else lo = M;
-    const double dg = 1.0 + N * curve.dMdH(H - N * M);
+    const double dg = 1.0 + N * fp;
     double next = M - g / dg;
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket
     // Converged to round-off: the residual g carries the rounding of H - N M

@@ -140,9 +140,11 @@ MR::MomentSolve solve(Cluster &c, const MR::MagnetizationCurve &curve, bool dema
                       const double *H0, const MR::FilmSlab *f, MR::Vec &m)
 {
   const MR::GlobalSum sum = [](double v) { return v; };
+  MR::DipoleTensors t;
+  t.set_pairs(c.atoms(), c.lists(), &c.mask[0], 1, c.n, HALF_CUTF);
   const MR::LinearOperator T = [&](const MR::Vec &v, MR::Vec &y) {
     MR::unpack_moments(c.group(), v, &c.mom[0]);
-    MR::field_operator(c.atoms(), c.lists(), c.group(), HALF_CUTF, f, sum, v, y);
+    MR::field_operator(t, &c.mom[0], c.group(), f, sum, v, y);
   };
   const MR::DotProduct dot = [](const MR::Vec &a, const MR::Vec &b) {
     return MR::serial_dot(a, b);

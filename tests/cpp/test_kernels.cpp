@@ -239,7 +239,9 @@ TEST(Demag, PapersFieldWithSphereDemag)
   EXPECT_GT(c.M(H) / M, 45.0);
   EXPECT_LT(c.M(H) / M, 60.0);
   EXPECT_GE(it, 1);
-  EXPECT_LT(it, 200);
+  // stops at the rounding floor of g (f' ~ 4.6e3 here) instead of bisecting the bracket to
+  // its last bit (52 iterations; the solve runs per particle per field evaluation)
+  EXPECT_LE(it, 16);
   EXPECT_EQ(MR::magnetization(c, H, true), M);
   EXPECT_EQ(MR::magnetization(c, H, false), c.M(H));
 }

@@ -118,6 +118,72 @@ TEST(LocalField, TargetsOfLinearCurve)
   EXPECT_LT(rel(dmax, d), 1e-12);
 }
 
+TEST(DipoleTensors, AddFieldIsTheLocalFieldSum)
+{
+  // 14 atoms at random in a 9 um box (cutoff 3 (R_i + R_j) = 6 um for R = 1 um, one pair
+  // overlapping): 10 owned (atom 3 outside the group), 4 "ghosts" (indices >= nlocal,
+  // without lists); full lists of the owned atoms over every other atom. add_field must give
+  // local_field's sum (H0 = 0) at every group atom, nothing at the others.
+  const int n = 14, nlocal = 10;
+  std::vector<double> xs(3 * n), ms(3 * n), R(n, 1e-6);
+  unsigned s = 12345u;
+  auto uni = [&s]() { s = 1664525u * s + 1013904223u; return (s >> 8) / 16777216.0; };
+  for (int q = 0; q < 3 * n; ++q) xs[q] = 9e-6 * uni(), ms[q] = 1e-11 * (2.0 * uni() - 1.0);
+  for (int k = 0; k < 3; ++k) xs[3 * 7 + k] = xs[3 * 2 + k] + 0.3e-6 * (k + 1);  // overlap
+  R[5] = 1.5e-6;
+  std::vector<double *> x(n), mom(n);
+  for (int i = 0; i < n; ++i) x[i] = &xs[3 * i], mom[i] = &ms[3 * i];
+  std::vector<int> mask(n, 1), ilist(nlocal), numneigh(nlocal, n - 1), neigh(nlocal * (n - 1));
+  std::vector<int *> firstneigh(nlocal);
+  mask[3] = 0;
+  for (int i = 0; i < nlocal; ++i) {
+    ilist[i] = nlocal - 1 - i;  // any order
+    int k = 0;
+    for (int j = 0; j < n; ++j)
+      if (j != i) neigh[i * (n - 1) + k++] = j;
+    firstneigh[i] = &neigh[i * (n - 1)];
+  }
+  const MR::DipoleAtoms a = {&x[0], &R[0], &mom[0]};
+  const MR::PartnerLists l = {nlocal, &ilist[0], &numneigh[0], &firstneigh[0], ~0};
+  MR::DipoleTensors t;
+  t.set_pairs(a, l, &mask[0], 1, nlocal, 3.0);
+  std::vector<double> H(3 * nlocal, 0.0), H2(3 * nlocal, 0.0);
+  t.add_field(&mom[0], &H[0]);   // builds the table on the way
+  t.add_field(&mom[0], &H2[0]);  // the table
+  const double zero[3] = {0.0, 0.0, 0.0};
+  int in_reach = 0;
+  double hmax = 0.0;
+  std::vector<double> want(3 * nlocal, 0.0);
+  for (int i = 0; i < nlocal; ++i) {
+    if (!mask[i]) continue;
+    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
+    for (int k = 0; k < 3; ++k) hmax = std::fmax(hmax, std::fabs(want[3 * i + k]));
+    for (int j = 0; j < n; ++j) {
+      const double d[3] = {xs[3 * i] - xs[3 * j], xs[3 * i + 1] - xs[3 * j + 1],
+                           xs[3 * i + 2] - xs[3 * j + 2]};
+      if (j != i && MR::dot3(d, d) < 9.0 * (R[i] + R[j]) * (R[i] + R[j])) ++in_reach;
+    }
+  }
+  for (int q = 0; q < 3 * nlocal; ++q) {
+    EXPECT_LE(std::fabs(H[q] - want[q]), 1e-13 * hmax) << q;
+    EXPECT_LE(std::fabs(H2[q] - want[q]), 1e-13 * hmax) << q;
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(H[9 + k] + H2[9 + k], 0.0);  // atom 3: not in the group
+  // each pair of two owned group atoms once: fewer pairs than list entries in reach
+  EXPECT_GT(in_reach, 20);
+  EXPECT_LT(t.pairs(), in_reach);
+  // other moments, the same table
+  for (int q = 0; q < 3 * n; ++q) ms[q] *= q % 2 ? -0.5 : 2.0;
+  std::vector<double> H3(3 * nlocal, 0.0);
+  t.add_field(&mom[0], &H3[0]);
+  for (int i = 0; i < nlocal; ++i) {
+    if (!mask[i]) continue;
+    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LE(std::fabs(H3[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
+  }
+}
+
 // ---------------------------------------------------------------- least squares
 
 // sums = [G | r] of the vectors df_a and f (normal equations)
