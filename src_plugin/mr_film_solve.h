@@ -54,8 +54,9 @@ struct FilmCheck {
 FilmCheck film_check(const GroupAtoms &g, const FilmSlab &f);
 
 // T v: the truncated dipole sum (no H0) at each group atom, by the pair table t of the
-// current positions (DipoleTensors: built at its first use after set_pairs), from the moments mom holds (the caller has put
-// v there, ghosts included), plus with a film (f non-null) its far-field term of Ms(v).
+// current positions (DipoleTensors: built at its first use after set_pairs), from the
+// moments mom holds (the caller has put v there, ghosts included), plus with a film
+// (f non-null) its far-field term of Ms(v).
 void field_operator(DipoleTensors &t, double *const *mom, const GroupAtoms &g,
                     const FilmSlab *f, const GlobalSum &sum, const Vec &v, Vec &Tv);
 
