@@ -7,21 +7,42 @@
 
 namespace MR {
 
+namespace {
+
+// Partner j of i within the dipole cutoff half_cutf (R_i + R_j), not coincident: its
+// del = x_i - x_j, |del|^2 and sigma = R_i + R_j (the contact guard).
+inline bool in_reach(const DipoleAtoms &a, int i, int j, double half_cutf, double *del,
+                     double &rsq, double &sigma)
+{
+  const double *xi = a.x[i], *xj = a.x[j];
+  del[0] = xi[0] - xj[0], del[1] = xi[1] - xj[1], del[2] = xi[2] - xj[2];
+  rsq = dot3(del, del);
+  sigma = a.radius[i] + a.radius[j];
+  const double rc = half_cutf * sigma;
+  return rsq < rc * rc && rsq != 0.0;
+}
+
+// H += p (3 (m . e) e - m), the field of the dipole m of a pair g = (e, p) of DipoleTensors
+inline void add_pair_field(const double *g, const double *m, double *H)
+{
+  const double s = 3.0 * g[3] * (g[0] * m[0] + g[1] * m[1] + g[2] * m[2]);
+  H[0] += s * g[0] - g[3] * m[0];
+  H[1] += s * g[1] - g[3] * m[1];
+  H[2] += s * g[2] - g[3] * m[2];
+}
+
+}  // namespace
+
 void local_field(const DipoleAtoms &a, int i, const int *jlist, int jnum, int neighmask,
                  double half_cutf, const double *H0, double *H)
 {
-  const double *xi = a.x[i];
   H[0] = H0[0], H[1] = H0[1], H[2] = H0[2];
   for (int jj = 0; jj < jnum; ++jj) {
     const int j = jlist[jj] & neighmask;
     const double *mj = a.mom[j];
     if (mj[0] == 0.0 && mj[1] == 0.0 && mj[2] == 0.0) continue;
-    const double *xj = a.x[j];
-    const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-    const double rsq = dot3(del, del);
-    const double sigma = a.radius[i] + a.radius[j];
-    const double rc = half_cutf * sigma;
-    if (rsq >= rc * rc || rsq == 0.0) continue;
+    double del[3], rsq, sigma;
+    if (!in_reach(a, i, j, half_cutf, del, rsq, sigma)) continue;
     add_dipole_H(del, rsq, mj, sigma, H);
   }
 }
@@ -57,19 +78,6 @@ void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
   }
 }
 
-namespace {
-
-// H += p (3 (m . e) e - m), the field of the dipole m of a pair g = (e, p) of DipoleTensors
-inline void add_pair_field(const double *g, const double *m, double *H)
-{
-  const double s = 3.0 * g[3] * (g[0] * m[0] + g[1] * m[1] + g[2] * m[2]);
-  H[0] += s * g[0] - g[3] * m[0];
-  H[1] += s * g[1] - g[3] * m[1];
-  H[2] += s * g[2] - g[3] * m[2];
-}
-
-}  // namespace
-
 void DipoleTensors::set_pairs(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
                               int groupbit, int nlocal, double half_cutf)
 {
@@ -94,7 +102,6 @@ void DipoleTensors::build(double *const *mom, double *H)
   for (int ii = 0; ii < l.inum; ++ii) {
     const int i = l.ilist[ii];
     if (!(mask[i] & groupbit)) continue;
-    const double *xi = a.x[i];
     const int *jlist = l.firstneigh[i];
     const int nj = l.numneigh[i];
     if ((int)one_j_.size() < nj) one_j_.resize(nj), one_g_.resize(4 * nj);
@@ -105,12 +112,8 @@ void DipoleTensors::build(double *const *mom, double *H)
       const int j = jlist[jj] & l.neighmask;
       const bool both = j < nlocal && (mask[j] & groupbit);
       if (both && j < i) continue;  // stored in j's row
-      const double *xj = a.x[j];
-      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-      const double rsq = dot3(del, del);
-      const double sigma = a.radius[i] + a.radius[j];
-      const double rc = half_cutf * sigma;
-      if (rsq >= rc * rc || rsq == 0.0) continue;
+      double del[3], rsq, sigma;
+      if (!in_reach(a, i, j, half_cutf, del, rsq, sigma)) continue;
       // add_dipole_H's terms
       const double r = std::sqrt(rsq);
       const double rinv = 1.0 / r;
