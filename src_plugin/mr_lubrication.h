@@ -7,6 +7,8 @@
 #define MR_LUBRICATION_H
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "mr_constants.h"
 
@@ -88,6 +90,36 @@ inline void lubrication_prefactors(const LubricationSettings &s, double ai, doub
   if (s.rotation) p.r = 8.0 * PI * s.eta * ai * ai * ai * jo::g2_YC(b) - t * ai_ * ai_;
 }
 
+// ln x for positive, normal, finite x (no checks: x <= 0, subnormals, inf and nan give
+// garbage), to < 1 ulp: fdlibm's e_log.c (Sun Microsystems 1993; musl's log.c before 2018)
+// without its branches, so that GCC vectorizes a loop of it (SSE2: 64-bit integer shifts,
+// adds and masks; the exponent converted to double by the 2^52 trick, as SSE2/AVX2 have
+// no int64 -> double conversion). std::log is a library call that stays scalar.
+inline double log_positive(double x)
+{
+  const double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+  const double Lg1 = 6.666666666666735130e-01, Lg2 = 3.999999999940941908e-01,
+               Lg3 = 2.857142874366239149e-01, Lg4 = 2.222219843214978396e-01,
+               Lg5 = 1.818357216161805012e-01, Lg6 = 1.531383769920937332e-01,
+               Lg7 = 1.479819860511658591e-01;
+  uint64_t ix;
+  std::memcpy(&ix, &x, sizeof ix);
+  // x = 2^k m with m in [sqrt(2)/2, sqrt(2)): shift the exponent field by the high word of
+  // sqrt(2)/2, read k, put m's exponent back
+  ix += (UINT64_C(0x3ff00000) - 0x3fe6a09e) << 32;
+  const uint64_t kb = (ix >> 52) | UINT64_C(0x4330000000000000);  // 2^52 + (k + 1023)
+  const uint64_t mb = (ix & UINT64_C(0x000fffffffffffff)) + (UINT64_C(0x3fe6a09e) << 32);
+  double kd, m;
+  std::memcpy(&kd, &kb, sizeof kd);
+  std::memcpy(&m, &mb, sizeof m);
+  const double dk = kd - (4503599627370496.0 + 1023.0);  // exact
+  // ln m = 2 atanh(s) = f - f^2/2 + s (f^2/2 + R(s^2)), f = m - 1, s = f / (2 + f)
+  const double f = m - 1.0, hfsq = 0.5 * f * f, s = f / (2.0 + f), z = s * s, w = z * z;
+  const double t1 = w * (Lg2 + w * (Lg4 + w * Lg6));
+  const double t2 = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7)));
+  return s * (hfsq + (t2 + t1)) + dk * ln2_lo - hfsq + f + dk * ln2_hi;
+}
+
 // The regularised gap xe = max(xi, g_min); a pair loop computes 1/xe and ln(1/xe) of all
 // pairs in range first (independent iterations), then the coefficients from them.
 inline double regularised_gap(double xi, double g_min) { return xi > g_min ? xi : g_min; }
@@ -105,7 +137,7 @@ inline void lubrication_coeffs(const LubricationPrefactors &p, double inv_xe, do
 inline void lubrication_coeffs(const LubricationPrefactors &p, double xi, LubricationCoeffs &c)
 {
   const double xe = regularised_gap(xi, p.g_min);
-  lubrication_coeffs(p, 1.0 / xe, -std::log(xe), c);
+  lubrication_coeffs(p, 1.0 / xe, -log_positive(xe), c);
 }
 
 inline void lubrication_coeffs(const LubricationSettings &s, double ai, double aj, double xi,
@@ -124,7 +156,9 @@ inline void lubrication_pair(const LubricationCoeffs &c, const double *n, const 
 {
   const double vn = (vj[0] - vi[0]) * n[0] + (vj[1] - vi[1]) * n[1] + (vj[2] - vi[2]) * n[2];
   for (int k = 0; k < 3; ++k) Fi[k] = c.cn * vn * n[k], Ti[k] = Tj[k] = 0.0;
-  if (c.ct != 0.0) {
+  // no branches on ct, kr (a term switched off has a zero coefficient and adds zeros), so
+  // that a loop over pairs vectorizes
+  {
     double du[3];
     du[0] = vi[0] - vj[0] + vn * n[0] + c.alpha_i * (wi[1] * n[2] - wi[2] * n[1]) +
             c.alpha_j * (wj[1] * n[2] - wj[2] * n[1]);
@@ -140,7 +174,7 @@ inline void lubrication_pair(const LubricationCoeffs &c, const double *n, const 
       Tj[k] -= c.ct * c.alpha_j * nxdu[k];
     }
   }
-  if (c.kr != 0.0) {
+  {
     const double dw[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
     const double dwn = dw[0] * n[0] + dw[1] * n[1] + dw[2] * n[2];
     for (int k = 0; k < 3; ++k) {

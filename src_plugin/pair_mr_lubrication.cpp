@@ -1,6 +1,8 @@
 #include "pair_mr_lubrication.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <vector>
 
@@ -20,9 +22,35 @@ using namespace LAMMPS_NS;
 
 namespace {
 const char *const STYLE = "Pair mr/lubrication";
+// compute()'s sub-list holds the pairs within the cutoff plus SUBSKIN neighbor skins
+const double SUBSKIN = 0.05;
+const int NB = 64;
+// per pair, fixed between sub-list builds: one class's (a pair of types, each of one radius)
+// or, for the other pairs, each pair's, in blocks of NB (C[block][field][k])
+enum { C_RC2, C_ASUM, C_TWO_BY_ASUM, C_N1, C_N2, C_T, C_ALI, C_ALJ, C_R, NCONST };
+
+// The constants of a pair of radii ai, aj with prefactors p, field q at c[q * stride].
+void set_consts(double *c, int stride, const MR::LubricationPrefactors &p, double ai,
+                double aj, double gcut)
+{
+  const double rc = (ai + aj) * gcut;
+  c[C_RC2 * stride] = rc * rc, c[C_ASUM * stride] = ai + aj;
+  c[C_TWO_BY_ASUM * stride] = 2.0 / (ai + aj);
+  c[C_N1 * stride] = p.n1, c[C_N2 * stride] = p.n2, c[C_T * stride] = p.t;
+  c[C_ALI * stride] = p.alpha_i, c[C_ALJ * stride] = p.alpha_j, c[C_R * stride] = p.r;
+}
+// per block and step: del = x_i - x_j, dv = v_j - v_i, angular velocities (the gather), then
+// the force on i and the torques (block_forces)
+enum {
+  D0, D1, D2, DV0, DV1, DV2, WI0, WI1, WI2, WJ0, WJ1, WJ2,
+  F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2, NFIELD
+};
+
 }
 
-PairMRLubrication::PairMRLubrication(LAMMPS *lmp) : Pair(lmp), viscosity_set_(false)
+PairMRLubrication::PairMRLubrication(LAMMPS *lmp)
+    : Pair(lmp), viscosity_set_(false), ai_c_(-1.0), aj_c_(-1.0), nsub_(0), sub_nall_(0),
+      sub_valid_(false), sub_skin_(0.0)
 {
   s_.eta = 0.0;
   s_.g_max = 0.5;
@@ -39,6 +67,7 @@ PairMRLubrication::PairMRLubrication(LAMMPS *lmp) : Pair(lmp), viscosity_set_(fa
 PairMRLubrication::~PairMRLubrication()
 {
   MR::free_pair_tables(lmp, this);
+
 }
 
 void PairMRLubrication::settings(int narg, char **arg)
@@ -196,112 +225,264 @@ double PairMRLubrication::init_one(int i, int j)
 }
 
 
-// Prefactors of each pair of types whose atoms all have one radius (the usual case: no
-// recomputation when a list mixes MR and wall spheres); trad_[t] is that radius, or -1.
+// The constants of each pair of types whose atoms all have one radius (the usual case);
+// trad_[t] is that radius, or -1.
 void PairMRLubrication::set_type_prefactors()
 {
   const int n = atom->ntypes;
   trad_.assign(n + 1, -1.0);
   for (int t = 1; t <= n; ++t)
     if (minrad_[t] > 0.0 && minrad_[t] == maxrad_[t]) trad_[t] = maxrad_[t];
-  ptab_.assign((n + 1) * (n + 1), MR::LubricationPrefactors());
+  ctab_.assign((n + 1) * (n + 1) * NCONST, 0.0);
+  tset_.assign((n + 1) * (n + 1), 0);
+  for (int i = 1; i <= n; ++i)
+    for (int j = 1; j <= n; ++j) tset_[i * (n + 1) + j] = setflag[i][j] || setflag[j][i];
+  ai_c_ = aj_c_ = -1.0;
+  sub_valid_ = false;
+  sub_skin_ = SUBSKIN * neighbor->skin;
   for (int i = 1; i <= n; ++i)
     for (int j = 1; j <= n; ++j)
-      if (trad_[i] > 0.0 && trad_[j] > 0.0)
-        MR::lubrication_prefactors(s_, trad_[i], trad_[j], ptab_[i * (n + 1) + j]);
+      if (trad_[i] > 0.0 && trad_[j] > 0.0) {
+        MR::LubricationPrefactors p;
+        MR::lubrication_prefactors(s_, trad_[i], trad_[j], p);
+        set_consts(&ctab_[(i * (n + 1) + j) * NCONST], 1, p, trad_[i], trad_[j],
+                   1.0 + 0.5 * s_.g_max);
+      }
 }
 
-// Per atom i, three passes over its neighbours: (1) the squared-distance test, without a
-// branch, collecting the partners in range (about half of the list entries: a branch
-// there is mispredicted half the time); (2) 1/r, 1/xe and ln(1/xe) of those, independent
-// iterations whose sqrt, divisions and log overlap; (3) the coefficients, forces, torques.
-// Measured on the shear cell: doc/pair_mr_lubrication.md, "Cost".
-void PairMRLubrication::compute(int eflag, int vflag)
+// compute() runs over a pair list of its own, a sub-list of LIGGGHTS' one: the pairs
+// within the cutoff plus a thin shell (SUBSKIN of the neighbor skin). The deck's skin of
+// 1 um makes LIGGGHTS' list hold twice the pairs in range, and it is rebuilt only every few
+// thousand steps; the sub-list is rebuilt when LIGGGHTS reneighbors, when an atom (owned or
+// ghost: ghosts keep their index until LIGGGHTS reneighbors) has moved more than half the
+// shell since, or a radius has changed. Its pairs are grouped by class (a pair of types,
+// each of one radius: one set of constants, so a step reads no radius, type or
+// per-pair constant), in the list's order within a class. A step runs over it in blocks of
+// NB pairs: gather the positions and velocities, one vectorized loop of the arithmetic
+// (pair_forces; pairs of the shell get zero forces there, no branch), then the forces
+// added to the atoms. Measured: doc/pair_mr_lubrication.md, "Cost".
+namespace {
+// The forces and torques of n pairs: independent iterations without branches, one loop
+// that GCC vectorizes (log_positive instead of std::log). The constants C are one class's
+// (UNIFORM: one pair of types, each of one radius) or each pair's (C[field][k]). Built for
+// AVX-512 and AVX2 as well as the baseline where GCC supports function multiversioning;
+// no FMA contraction (fp-contract=off), so every clone gives the baseline's results to the
+// last bit.
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+template <bool UNIFORM>
+inline __attribute__((always_inline)) void pair_forces(const double *__restrict C,
+                                                       double *__restrict B, int n,
+                                                       double g_min)
 {
-  if (eflag || vflag) ev_setup(eflag, vflag);
-  else evflag = vflag_fdotr = 0;
-  if (neighbor->ago == 0) MR::check_radii_not_grown(lmp, STYLE, maxrad_);
+#define MR_C(F) (UNIFORM ? C[(F)] : C[(F) * NB + k])
+#define MR_B(F) B[(F) * NB + k]
+  for (int k = 0; k < n; ++k) {
+    const double del[3] = {MR_B(D0), MR_B(D1), MR_B(D2)};
+    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    // a pair of the shell (or at r = 0) is computed at its cutoff and multiplied by 0
+    const double rc2 = MR_C(C_RC2);
+    const double keep = (rsq < rc2) & (rsq != 0.0) ? 1.0 : 0.0;
+    const double r = std::sqrt(keep != 0.0 ? rsq : rc2);
+    // the reduced gap 2 (r - a_i - a_j) / (a_i + a_j) with the pair's 2 / (a_i + a_j)
+    const double xe = MR::regularised_gap((r - MR_C(C_ASUM)) * MR_C(C_TWO_BY_ASUM), g_min);
+    const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
+    const double rinv = xe * inv;
+    const double nv[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // i to j
+    const MR::LubricationPrefactors p = {MR_C(C_N1), MR_C(C_N2), MR_C(C_T), MR_C(C_ALI),
+                                         MR_C(C_ALJ), MR_C(C_R), g_min};
+    MR::LubricationCoeffs c;
+    MR::lubrication_coeffs(p, r * inv, -MR::log_positive(xe), c);
+    // v_j - v_i and v_i - v_j are all the kernel takes of the velocities: with v_i = 0 and
+    // v_j = dv = v_j - v_i they come out exactly the same
+    const double vi[3] = {0.0, 0.0, 0.0};
+    const double vj[3] = {MR_B(DV0), MR_B(DV1), MR_B(DV2)};
+    const double wi[3] = {MR_B(WI0), MR_B(WI1), MR_B(WI2)};
+    const double wj[3] = {MR_B(WJ0), MR_B(WJ1), MR_B(WJ2)};
+    double Fi[3], Ti[3], Tj[3];
+    MR::lubrication_pair(c, nv, vi, vj, wi, wj, Fi, Ti, Tj);
+    for (int q = 0; q < 3; ++q)
+      MR_B(F0 + q) = keep * Fi[q], MR_B(TI0 + q) = keep * Ti[q], MR_B(TJ0 + q) = keep * Tj[q];
+  }
+#undef MR_C
+#undef MR_B
+}
 
-  double **x = atom->x, **v = atom->v, **f = atom->f;
-  double **omega = atom->omega, **torque = atom->torque;
-  const double *radius = atom->radius;
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define MR_CLONES
+#endif
+MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min)
+{
+  pair_forces<true>(C, B, n, g_min);
+}
+MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min)
+{
+  pair_forces<false>(C, B, n, g_min);
+}
+#pragma GCC pop_options
+}  // namespace
+
+// Has a coordinate of an atom (owned or ghost) moved more than h = shell / (2 sqrt 3)
+// since the sub-list was built (then |displacement| <= shell / 2 holds for all others), or
+// a radius changed? Branch-free over the contiguous coordinates: the sign bit of h - |dx|
+// and the changed bits of the radii, OR-ed as integers, a loop that GCC vectorizes.
+namespace {
+MR_CLONES bool moved_or_resized(const double *x, const double *xb, const double *radius,
+                                const double *rb, int nall, double h)
+{
+  uint64_t moved = 0, changed = 0;
+  for (int k = 0; k < 3 * nall; ++k) {
+    const double room = h - std::fabs(x[k] - xb[k]);
+    uint64_t u;
+    std::memcpy(&u, &room, sizeof u);
+    moved |= u;
+  }
+  for (int k = 0; k < nall; ++k) {
+    uint64_t a, b;
+    std::memcpy(&a, &radius[k], sizeof a);
+    std::memcpy(&b, &rb[k], sizeof b);
+    changed |= a ^ b;
+  }
+  return (moved >> 63) || changed;
+}
+}  // namespace
+
+bool PairMRLubrication::sublist_stale() const
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (!sub_valid_ || nall != sub_nall_) return true;
+  return moved_or_resized(atom->x[0], subx_.data(), atom->radius, subrad_.data(), nall,
+                          0.5 * sub_skin_ / std::sqrt(3.0));
+}
+
+// The pairs of LIGGGHTS' list of selected types within the cutoff plus the shell, grouped
+// by class (a pair of types each of one radius: one set of constants), in the list's order
+// within a class.
+void PairMRLubrication::build_sublist()
+{
+  const double *x = atom->x[0], *radius = atom->radius;
   const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
-  const double gcut = 1.0 + 0.5 * s_.g_max, g_min = s_.g_min;
-  const int nt1 = atom->ntypes + 1;
+  const int nall = atom->nlocal + atom->nghost, nt1 = atom->ntypes + 1;
+  const double gcut = 1.0 + 0.5 * s_.g_max, shell = sub_skin_;
   const double *trad = &trad_[0];
-  // no energy; the global virial is summed here (as ev_tally_xyz would), the per-atom one
-  // goes through ev_tally_xyz
-  const bool vatom = evflag && vflag_atom, vglobal = evflag && vflag_global && !vatom;
-  double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-
-  // prefactors of the last pair of radii outside the type table: recomputed when they change
-  double ai_c = -1.0, aj_c = -1.0;
-  MR::LubricationPrefactors pc = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  int m = 0;
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
-    if (static_cast<int>(bj_.size()) < jnum) {
-      bj_.resize(jnum), brsq_.resize(jnum), binv_r_.resize(jnum);
-      binv_xe_.resize(jnum), bL_.resize(jnum);
+    if (static_cast<int>(subi_.size()) < m + jnum) {
+      const size_t cap = 2 * (m + jnum) + NB;
+      subi_.resize(cap), subj_.resize(cap);
     }
-    int *bj = bj_.data();
-    double *brsq = brsq_.data(), *binv_r = binv_r_.data(), *binv_xe = binv_xe_.data();
-    double *bL = bL_.data();
-    const int ti = type[i];
-    const double ai = radius[i], xi0 = x[i][0], xi1 = x[i][1], xi2 = x[i][2];
-
-    int m = 0;
+    const int *set_i = &tset_[type[i] * nt1];
+    const double ai = radius[i], xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
     for (int jj = 0; jj < jnum; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
-      const double d0 = xi0 - x[j][0], d1 = xi1 - x[j][1], d2 = xi2 - x[j][2];
-      const double rsq = d0 * d0 + d1 * d1 + d2 * d2;
-      const double rc = (ai + radius[j]) * gcut;
-      bj[m] = j, brsq[m] = rsq;
-      m += (rsq < rc * rc) & (rsq != 0.0);
+      const double d0 = xi0 - x[3 * j], d1 = xi1 - x[3 * j + 1], d2 = xi2 - x[3 * j + 2];
+      const double rc = (ai + radius[j]) * gcut + shell;
+      subi_[m] = i, subj_[m] = j;
+      m += (d0 * d0 + d1 * d1 + d2 * d2 < rc * rc) & set_i[type[j]];
     }
-    for (int k = 0; k < m; ++k) {
-      const double r = std::sqrt(brsq[k]);
-      const double xe = MR::regularised_gap(MR::reduced_gap(r, ai, radius[bj[k]]), g_min);
-      const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
-      binv_r[k] = xe * inv, binv_xe[k] = r * inv, bL[k] = -std::log(xe);
+  }
+  nsub_ = m;
+  // a stable counting sort by class: ti * nt1 + tj when both types have one radius, else
+  // nt1 * nt1 (constants per pair)
+  const int nclass = nt1 * nt1 + 1, other = nt1 * nt1;
+  std::vector<int> cls(m), start(nclass + 1, 0);
+  for (int k = 0; k < m; ++k) {
+    const int i = subi_[k], j = subj_[k], ti = type[i], tj = type[j];
+    cls[k] = (radius[i] == trad[ti] && radius[j] == trad[tj]) ? ti * nt1 + tj : other;
+    ++start[cls[k] + 1];
+  }
+  segs_.clear();
+  for (int c = 0; c < nclass; ++c) {
+    start[c + 1] += start[c];  // start[c]: the class's first pair
+    if (start[c + 1] > start[c]) segs_.push_back(Segment{start[c], start[c + 1], c});
+  }
+  std::vector<int> si(m), sj(m);
+  for (int k = 0; k < m; ++k) {
+    const int at = start[cls[k]]++;
+    si[at] = subi_[k], sj[at] = subj_[k];
+  }
+  std::copy(si.begin(), si.end(), subi_.begin());
+  std::copy(sj.begin(), sj.end(), subj_.begin());
+  // the pairs of no class, the last segment: constants per pair (prefactors computed once
+  // per run of equal radii)
+  const int k0 = (!segs_.empty() && segs_.back().cls == other) ? segs_.back().begin : m;
+  subc_.resize(((m - k0 + NB - 1) / NB) * NCONST * NB + 1);
+  for (int k = k0; k < m; ++k) {
+    const double ai = radius[subi_[k]], aj = radius[subj_[k]];
+    if (ai != ai_c_ || aj != aj_c_) {
+      MR::lubrication_prefactors(s_, ai, aj, pc_);
+      ai_c_ = ai, aj_c_ = aj;
     }
+    set_consts(&subc_[((k - k0) / NB) * NCONST * NB + (k - k0) % NB], NB, pc_, ai, aj, gcut);
+  }
+  subx_.assign(x, x + 3 * nall);
+  subrad_.assign(radius, radius + nall);
+  sub_nall_ = nall;
+  sub_valid_ = true;
+}
 
-    const int *set_i = setflag[ti];
-    const MR::LubricationPrefactors *prow = &ptab_[ti * nt1];
-    for (int k = 0; k < m; ++k) {
-      const int j = bj[k], tj = type[j];
-      if (!set_i[tj] && !setflag[tj][ti]) continue;
-      const double aj = radius[j];
-      const MR::LubricationPrefactors *p = prow + tj;
-      if (ai != trad[ti] || aj != trad[tj]) {
-        if (ai != ai_c || aj != aj_c) {
-          MR::lubrication_prefactors(s_, ai, aj, pc);
-          ai_c = ai, aj_c = aj;
+void PairMRLubrication::compute(int eflag, int vflag)
+{
+  if (eflag || vflag) ev_setup(eflag, vflag);
+  else evflag = vflag_fdotr = 0;
+  if (neighbor->ago == 0) {
+    MR::check_radii_not_grown(lmp, STYLE, maxrad_);
+    sub_valid_ = false;  // LIGGGHTS' list and the ghosts are new
+  }
+  if (sublist_stale()) build_sublist();
+
+  // per-atom arrays are contiguous (Memory::create): x[j][q] = x0[3 j + q]
+  const double *x = atom->x[0], *v = atom->v[0], *w = atom->omega[0];
+  double *f = atom->f[0], *tq = atom->torque[0];
+  const int nlocal = atom->nlocal, newton_pair = force->newton_pair, nt1 = atom->ntypes + 1;
+  // no energy; the global virial is summed here (as ev_tally_xyz would), the per-atom one
+  // goes through ev_tally_xyz
+  const bool vatom = evflag && vflag_atom, vglobal = evflag && vflag_global && !vatom;
+  double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (static_cast<int>(blk_.size()) < NFIELD * NB) blk_.assign(NFIELD * NB, 0.0);
+  double *B = blk_.data();
+
+  for (size_t sg = 0; sg < segs_.size(); ++sg) {
+    const Segment &seg = segs_[sg];
+    const bool uniform = seg.cls < nt1 * nt1;
+    for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
+      const int n = seg.end - k0 < NB ? seg.end - k0 : NB;
+      const int *bi = &subi_[k0], *bj = &subj_[k0];
+      for (int k = 0; k < n; ++k) {
+        const int i = bi[k], j = bj[k];
+        for (int q = 0; q < 3; ++q) {
+          B[(D0 + q) * NB + k] = x[3 * i + q] - x[3 * j + q];
+          B[(DV0 + q) * NB + k] = v[3 * j + q] - v[3 * i + q];
+          B[(WI0 + q) * NB + k] = w[3 * i + q], B[(WJ0 + q) * NB + k] = w[3 * j + q];
         }
-        p = &pc;
       }
-      const double del[3] = {xi0 - x[j][0], xi1 - x[j][1], xi2 - x[j][2]};
-      const double rinv = binv_r[k];
-      const double n[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // from i to j
-      MR::LubricationCoeffs c;
-      MR::lubrication_coeffs(*p, binv_xe[k], bL[k], c);
-      double Fi[3], Ti[3], Tj[3];
-      MR::lubrication_pair(c, n, v[i], v[j], omega[i], omega[j], Fi, Ti, Tj);
-      for (int q = 0; q < 3; ++q) f[i][q] += Fi[q], torque[i][q] += Ti[q];
-      const bool jown = newton_pair || j < nlocal;
-      if (jown)
-        for (int q = 0; q < 3; ++q) f[j][q] -= Fi[q], torque[j][q] += Tj[q];
-      if (vglobal) {
-        const double w = jown ? 1.0 : 0.5;
-        vir[0] += w * del[0] * Fi[0], vir[1] += w * del[1] * Fi[1];
-        vir[2] += w * del[2] * Fi[2], vir[3] += w * del[0] * Fi[1];
-        vir[4] += w * del[0] * Fi[2], vir[5] += w * del[1] * Fi[2];
-      } else if (vatom) {
-        ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2], del[0], del[1],
-                     del[2]);
+      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min);
+      else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n,
+                                 s_.g_min);
+      for (int k = 0; k < n; ++k) {
+        const int i = bi[k], j = bj[k];
+        const double Fi[3] = {B[F0 * NB + k], B[F1 * NB + k], B[F2 * NB + k]};
+        for (int q = 0; q < 3; ++q)
+          f[3 * i + q] += Fi[q], tq[3 * i + q] += B[(TI0 + q) * NB + k];
+        const bool jown = newton_pair || j < nlocal;
+        if (jown)
+          for (int q = 0; q < 3; ++q)
+            f[3 * j + q] -= Fi[q], tq[3 * j + q] += B[(TJ0 + q) * NB + k];
+        const double del[3] = {B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]};
+        if (vglobal) {
+          const double wt = jown ? 1.0 : 0.5;
+          vir[0] += wt * del[0] * Fi[0], vir[1] += wt * del[1] * Fi[1];
+          vir[2] += wt * del[2] * Fi[2], vir[3] += wt * del[0] * Fi[1];
+          vir[4] += wt * del[0] * Fi[2], vir[5] += wt * del[1] * Fi[2];
+        } else if (vatom) {
+          ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2], del[0], del[1],
+                       del[2]);
+        }
       }
     }
   }

@@ -36,11 +36,27 @@ class PairMRLubrication : public Pair {
   std::vector<double> minrad_;  // smallest radius per type (0: none): the ghost shell
   std::vector<double> minmass_, mininertia_;  // per type, for the stability check
   std::vector<double> trad_;  // the radius of all atoms of a type, or -1
-  std::vector<MR::LubricationPrefactors> ptab_;  // per pair of types with a trad_ radius
-  // per atom i: its partners in range, r^2, 1/r, 1/xe, ln(1/xe) (compute())
-  std::vector<int> bj_;
-  std::vector<double> brsq_, binv_r_, binv_xe_, bL_;
+  std::vector<double> ctab_;  // per pair of types with trad_ radii: the pair constants (.cpp)
+  std::vector<int> tset_;  // per pair of types: 1 if pair_coeff selected it (either order)
+  // prefactors of the last pair of radii outside the type table (build_sublist())
+  double ai_c_, aj_c_;
+  MR::LubricationPrefactors pc_;
+  // compute()'s pair list (.cpp): LIGGGHTS' pairs within the cutoff plus sub_skin_ grouped
+  // by class, the constants of the pairs of no class (in blocks), and the positions and
+  // radii of all atoms when it was built
+  std::vector<int> subi_, subj_;
+  struct Segment {
+    int begin, end, cls;  // pairs [begin, end) of the sub-list, all of class cls
+  };
+  std::vector<Segment> segs_;
+  std::vector<double> subc_, subx_, subrad_;
+  int nsub_, sub_nall_;
+  bool sub_valid_;
+  double sub_skin_;
+  std::vector<double> blk_;  // one block's per-step fields
 
+  bool sublist_stale() const;
+  void build_sublist();
   void set_type_properties();
   void check_stability();
   void widen_ghost_shell();

@@ -188,6 +188,46 @@ def test_switches(tmp_path, opts, kw):
     assert np.linalg.norm(tq[0] - Ti) <= 1e-10 * ts and np.linalg.norm(tq[1] - Tj) <= 1e-10 * ts
 
 
+# ---- the pair's own sub-list (cutoff + 0.05 skin), rebuilt when an atom has moved ------------
+def test_pair_entering_range_between_reneighborings(tmp_path):
+    """Sphere 2 moves (fix move, 8 m/s) from 0.6 um beyond the cutoff (outside the sub-list's
+    0.1 um shell) to 0.2 um inside it in 1000 steps, 0.8 um, less than half LIGGGHTS' 2 um
+    skin: LIGGGHTS does not reneighbor, the sub-list must be rebuilt by its own
+    displacement check. Out of range: no force; in range: the closed form."""
+    a1, a2, skin = 2e-6, 2e-6, 2e-6
+    rc = (a1 + a2) * 1.25
+    x2 = np.array([rc + 0.6e-6, 0.3e-6, -0.2e-6])
+    x2 *= (rc + 0.6e-6) / np.linalg.norm(x2)
+    v2 = -8.0 * x2 / np.linalg.norm(x2)                 # towards sphere 1
+    atoms = [dict(x=np.zeros(3), R=a1, v=np.zeros(3), w=np.array([1e3, -2e3, 5e2])),
+             dict(x=x2, R=a2, v=np.zeros(3), w=np.zeros(3))]
+    s = granular_header(box=BOX, boundary="f f f", skin=skin) + atoms_lines(atoms)
+    s += (PAIR_ALONE.format(eta=ETA, opts="")
+          + "group mover id 2\n"
+          f"fix mv mover move linear {v2[0]!r} {v2[1]!r} {v2[2]!r}\n"
+          f"dump d all custom 250 dump.txt {COLS}\ndump_modify d format {FMT}\n"
+          "timestep 1e-10\nrun 1000\n")
+    run = run_lmp(s, tmp_path)
+    assert re.search(r"Neighbor list builds = 0\b", run.output), \
+        "LIGGGHTS reneighbored: the test no longer exercises the sub-list's own rebuild"
+    frames = read_dump(tmp_path / "dump.txt")
+    entered = 0
+    for step, fr in frames:
+        x, v, w = arr(fr, "x y z"), arr(fr, "vx vy vz"), arr(fr, "omegax omegay omegaz")
+        f, tq = arr(fr, "fx fy fz"), arr(fr, "tqx tqy tqz")
+        r = np.linalg.norm(x[1] - x[0])
+        if r >= rc:
+            assert np.all(f == 0.0) and np.all(tq == 0.0), (step, r - rc)
+            continue
+        entered += 1
+        F, Ti, Tj = pair_ref(x[0], x[1], a1, a2, v[0], v[1], w[0], w[1])
+        assert np.linalg.norm(F) > 0
+        assert np.linalg.norm(f[0] - F) <= 1e-10 * np.linalg.norm(F), (step, f[0], F)
+        ts = max(np.linalg.norm(Ti), np.linalg.norm(Tj))
+        assert np.linalg.norm(tq[0] - Ti) <= 1e-10 * ts, (step, tq[0], Ti)
+    assert entered >= 1 and len(frames) == 5, (entered, len(frames))
+
+
 # ---- the squeeze: sphere 1 fixed, sphere 2 pushed towards it by fix addforce ------------------
 def test_squeeze_approach_follows_ode(tmp_path):
     a1, a2, F0 = 2e-6, 2.5e-6, 2e-8

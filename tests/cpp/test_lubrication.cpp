@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -305,6 +306,42 @@ TEST(Lubrication, StabilityRateAndSmallestGap)
   t.g_min = gm * (1 - 1e-9);
   MR::lubrication_coeffs(t, a, a, t.g_min, c);
   EXPECT_GT(MR::lubrication_rate(c, m, m, I, I) * 2e-10, 1.0 - 1e-6);
+}
+
+// log_positive (the pair loop's vectorizable logarithm) against the x87 long-double log:
+// within 1 ulp of the result over the reduced gaps a pair sees (1e-3 .. 1, densely, and
+// min_gap values down to 1e-12) and over the whole normal range; exact where ln x is.
+double ulp_error(double x)
+{
+  const long double ref = std::log(static_cast<long double>(x));
+  const double got = MR::log_positive(x);
+  const double r = static_cast<double>(ref);
+  const double ulp = std::nextafter(std::fabs(r), INFINITY) - std::fabs(r);
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - ref) / ulp);
+}
+
+TEST(Lubrication, LogPositiveWithinOneUlp)
+{
+  double worst = 0.0;
+  for (int k = 0; k <= 1000000; ++k) {  // [1e-3, 1], uniform in x
+    const double x = 1e-3 + (1.0 - 1e-3) * k / 1e6;
+    if (x == 1.0) continue;
+    worst = std::max(worst, ulp_error(x));
+  }
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> e(-1020.0, 1020.0), g(-12.0, 0.0);
+  for (int k = 0; k < 200000; ++k) {  // log-uniform over the normal range, and 1e-12 .. 1
+    worst = std::max(worst, ulp_error(std::pow(2.0, e(rng))));
+    worst = std::max(worst, ulp_error(std::pow(10.0, g(rng))));
+  }
+  for (double x : {0.5, 0.70710678118654746, 0.70710678118654757, 1.4142135623730949,
+                   1.4142135623730951, 1.0 - 1e-16, 1.0 + 2.2e-16, 2.2250738585072014e-308,
+                   1.7976931348623157e308})
+    worst = std::max(worst, ulp_error(x));
+  EXPECT_LT(worst, 1.0);
+  EXPECT_EQ(MR::log_positive(1.0), 0.0);
+  for (int k = -1022; k <= 1023; ++k)  // ln 2^k = k ln 2, to the rounding of k ln 2
+    EXPECT_LT(ulp_error(std::ldexp(1.0, k)), 1.0) << k;
 }
 
 // ---- the rigid-sphere stresslet (src_plugin/mr_stresslet.h) ----------------------------------
