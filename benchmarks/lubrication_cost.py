@@ -12,6 +12,8 @@ Neigh, Comm and Other in ms per step, and the loop-time ratio lubrication yes / 
 same build and field. input_decks/study_lubrication.py `cost` runs this.
 """
 import argparse
+import os
+import platform
 import sys
 from pathlib import Path
 
@@ -81,9 +83,29 @@ def main(argv=None):
             ap.error(f"build '{spec}': expected NAME=BINARY")
         builds.append((name, runner.find_binary(binary)))
     fields = a.fields.split(",")
+    print(machine(), flush=True)
+    for name, binary in builds:
+        print(f"build {name}: {binary}")
+    load0 = os.getloadavg()
     best = measure(builds, fields, a.steps, a.reps, a.out)
-    print(f"\nfastest of {a.reps} interleaved repeats, {a.steps} steps each, serial\n")
+    load1 = os.getloadavg()
+    print(f"\nload average (1, 5, 15 min) at the start {load0[0]:.2f} {load0[1]:.2f} "
+          f"{load0[2]:.2f}, at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
+    print(f"fastest of {a.reps} interleaved repeats, {a.steps} steps each, serial\n")
     print(table(best, builds, fields))
+
+
+def machine():
+    """CPU model and core count, for the record of a timing."""
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"machine: {model}, {os.cpu_count()} cores, {platform.platform()}"
 
 
 if __name__ == "__main__":
