@@ -28,6 +28,7 @@ M). Sets (all y periodic, phi 0.28 unless said):
   stokes_gap1 cutoff_gap 0.2 at 2V with eta 0.04 (St 0.20), seed 1: the paired St check
   newton      seed 1, 2V (gdot 2.67e5 1/s) at eta 0.04 (St 0.20) and 0.02 (St 0.40)
   newton_half seed 1, V/2 at eta 0.01 (St 0.20; 4x the steps)
+  dtcheck     seed 1, eta 0.04 at dt 1e-10 s (k dt 0.3): the time-step check of the stokes set
   dense       phi 0.35 and 0.40 (pack_method fast, pack_format data) at 2V, eta 0.02 (St 0.40),
               seeds 1 2 3
   flowon      field on, the paper's water cell and model (0.01 T), V 0.07 0.21 0.49 m/s,
@@ -166,6 +167,9 @@ def plan(sets):
                     out.append(Case(f"dense{phi}_s{seed}", 2 * V_SCALED, strain_run(
                         0.02, 2 * V_SCALED, 2e-10, phi=phi, seed=seed, pack_method="fast",
                         pack_format="data")))
+        elif s == "dtcheck":       # seed 1: eta 0.04 at dt 1e-10 s (k dt 0.3 instead of 0.6)
+            out.append(Case("dtcheck_eta0.04_dt1e-10_s1", V_SCALED, strain_run(
+                0.04, V_SCALED, 1e-10, phi="0.28", seed=1)))
         elif s == "stokes_gap1":   # cutoff_gap 0.2, seed 1, 2V at St 0.20: the paired St check
             out.append(Case("stokes_g0.2_2V_eta0.04_s1", 2 * V_SCALED, strain_run(
                 0.04, 2 * V_SCALED, 2e-10, phi="0.28", seed=1, lub_gap="0.2")))
@@ -182,7 +186,7 @@ def plan(sets):
                         FLOW_ON, lubrication="yes", seed=1, magnet="physical", mag_every="50",
                         H=f"{H:.7g}"), field="on"))
     known = {"phi", "nolub", "rate", "gap", "long", "paper", "stokes", "stokes_gap", "newton",
-             "newton_half", "stokes_gap1",
+             "newton_half", "stokes_gap1", "dtcheck",
              "dense",
              "flowon", "mason"}
     bad = set(sets) - known
@@ -336,18 +340,6 @@ def collect(out, cases):
 
 def statuses(rs, key):
     return "/".join(sorted({r[key + "_status"] for r in rs}))
-
-
-def einstein(phi):
-    return 1 + 2.5 * phi
-
-
-def krieger(phi, pm):
-    return (1 - phi / pm) ** (-2.5 * pm)
-
-
-def eilers(phi, pm=0.64):
-    return (1 + 1.25 * phi / (1 - phi / pm)) ** 2
 
 
 def kd_phi_m(phi, eta_r):
@@ -527,7 +519,7 @@ def plot_phi(summ, path):
                         yerr=_e(x["wall_err"] for x in pts), fmt="^", color=col, label=lab,
                         capsize=3, mfc="none")
     ax.set_xlabel("φ")
-    ax.set_ylabel("η_r (St 0.21, cutoff_gap 0.5)")
+    ax.set_ylabel("η_r (cutoff_gap 0.5; St 0.2–0.4)")
     ax.set_ylim(0.9, 12)
     ax.set_yscale("log")
     ax.legend(fontsize=7)
@@ -542,7 +534,7 @@ def plot_stokes(summ, fits, path, groups):
     import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
     ax = axs[0]
-    x = np.linspace(0, 0.23, 50)
+    x = np.linspace(0, 0.42, 50)
     for (gap, col), f in fits.items():
         c = "C0" if gap == "0.5" else "C1"
         mk = "o" if col == "tau_bulk" else "^"
@@ -555,7 +547,7 @@ def plot_stokes(summ, fits, path, groups):
     ax.axhspan(2.51 * 0.8, 2.51 * 1.2, color="C2", alpha=0.12, label="±20 %")
     ax.set_xlabel("St = ρ a² γ̇ / η")
     ax.set_ylabel("η_r, φ 0.28")
-    ax.set_xlim(-0.01, 0.23)
+    ax.set_xlim(-0.01, 0.43)
     ax.legend(fontsize=7)
     ax = axs[1]
     for key, rs in groups.items():
@@ -593,6 +585,13 @@ def eta_off(fits, col, St, lub):
 H_RE = r"_H(\d+)"
 
 
+def mn_star(d):
+    """(tau* - 1) Mn of the bulk stress: Mn* of tau* = 1 + Mn*/Mn, the same at every rate and
+    magnetization level where the points collapse onto one Bingham master curve."""
+    ts = d["tau_star"].get("tau_bulk")
+    return (ts[0] - 1.0) * d["Mn"] if ts else math.nan
+
+
 def flow_table(groups, fits, plot=None):
     """Field on: seed means per rate, Bingham fits, tau*, the Mason number."""
     pts = {}
@@ -625,8 +624,8 @@ def flow_table(groups, fits, plot=None):
     if not pts:
         return
     print("\n| field on | γ̇ (1/s) | St | seeds | M (A/m) | Mn | wall τ_up + τ_fl (Pa) | status | "
-          "bulk τ_bulk (Pa) | status | τ_off bulk (Pa) | τ* wall | τ* bulk |")
-    print("|" + "---|" * 13)
+          "bulk τ_bulk (Pa) | status | τ_off bulk (Pa) | τ* wall | τ* bulk | (τ* − 1) Mn, bulk |")
+    print("|" + "---|" * 14)
     for d in pts.values():
         col_off = {}
         for col in ("wall", "tau_bulk"):
@@ -645,7 +644,8 @@ def flow_table(groups, fits, plot=None):
         print(f"| {d['level']}, lubrication {d['lub']} | {d['gdot']:.4g} | {d['St']:.3g} | "
               f"{d['n']} | {d['M']:.3g} | {d['Mn']:.3g} | {d['wall']:.4g} ± {d['wall_err']:.2g} | "
               f"{d['wall_status']} | {d['tau_bulk']:.4g} ± {d['tau_bulk_err']:.2g} | "
-              f"{d['tau_bulk_status']} | {toff} | {ts['wall']} | {ts['tau_bulk']} |")
+              f"{d['tau_bulk_status']} | {toff} | {ts['wall']} | {ts['tau_bulk']} | "
+              f"{mn_star(d):.3g} |")
     # the momentum balance of each run that wrote the drag and momentum moments
     print("\n| run | wall τ_up + τ_fl (Pa) | bulk − stresslet | antisymmetric part | drag moment D "
           "| − dP/dt | bulk zx − stresslet + D − dP/dt |")
