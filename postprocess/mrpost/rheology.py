@@ -8,6 +8,8 @@
   with ``scale="birge"`` by max(1, chi^2/dof).
 * Off-state viscosity: eta_off from tau_off = eta_off * gamma_dot (weighted, through the
   origin), and the effective viscosity tau/gamma_dot of each point.
+* Power law y = A x^p (:func:`power_law_fit`): the log-log slope, e.g. of the stress
+  against the field, by the same weighted fit on ln y against ln x.
 * Mason number Ma = eta_f gamma_dot / (mu0 mu_r M^2) (doc/model.md) and relative stress
   tau* = tau_on / tau_off at the same shear rate, with propagated errors.
 """
@@ -208,6 +210,51 @@ def newtonian_fit(gamma_dot, tau, tau_err=None, absolute_sigma: bool = True) -> 
     chi2 = float(np.sum(w * (t - eta * g) ** 2))
     var = 1.0 / sgg if sigma is not None and absolute_sigma else chi2 / (len(g) - 1) / sgg
     return NewtonFit(eta, math.sqrt(var), chi2, len(g) - 1, len(g))
+
+
+@dataclass
+class PowerLawFit:
+    """y = prefactor * x**exponent over [xmin, xmax]; the errors are 1 sigma."""
+
+    exponent: float
+    exponent_err: float
+    prefactor: float
+    log_prefactor_err: float  # of ln(prefactor)
+    chi2: float
+    dof: int
+    n: int
+    xmin: float
+    xmax: float
+
+    def __call__(self, x):
+        return self.prefactor * np.asarray(x, float) ** self.exponent
+
+    def to_dict(self):
+        return asdict(self)
+
+
+def power_law_fit(x, y, y_err=None, xmin=None, xmax=None, scale="birge") -> PowerLawFit:
+    """Log-log slope: y = A x^p by weighted least squares of ln y against ln x over
+    xmin <= x <= xmax (e.g. tau against the field, d ln tau / d ln H), by :func:`bingham_fit`
+    on the logarithms (intercept ln A, slope p; sigma of ln y = y_err / y, first order).
+    Points with y <= 0 or outside the range are left out; ``scale`` as in
+    :func:`bingham_fit` (default "birge": the errors grow when the scatter exceeds the error
+    bars). Raises ValueError for fewer than 2 usable points."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    e = np.full_like(y, np.nan) if y_err is None else np.asarray(y_err, float)
+    use = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
+    if xmin is not None:
+        use &= x >= xmin
+    if xmax is not None:
+        use &= x <= xmax
+    if use.sum() < 2:
+        raise ValueError(f"power_law_fit: need 2 points with x, y > 0 in range, got {use.sum()}")
+    x, y, e = x[use], y[use], e[use]
+    f = bingham_fit(np.log(x), np.log(y), None if y_err is None else e / y, scale=scale)
+    return PowerLawFit(exponent=f.eta0, exponent_err=f.eta0_err, prefactor=math.exp(f.tau0),
+                       log_prefactor_err=f.tau0_err, chi2=f.chi2, dof=f.dof, n=f.n,
+                       xmin=float(x.min()), xmax=float(x.max()))
 
 
 # ------------------------------------------------------------------------------------------

@@ -161,3 +161,59 @@ def test_newtonian_matches_weighted_lstsq():
     (eta_u,), res, *_ = np.linalg.lstsq(g[:, None], t, rcond=None)
     assert un.eta == pytest.approx(eta_u, rel=1e-12)
     assert un.eta_err == pytest.approx(np.sqrt(res[0] / 3 / np.sum(g * g)), rel=1e-10)
+
+
+# ------------------------------------------------------------------ power_law_fit (log-log)
+def test_power_law_exact_and_range():
+    """An exact power law is recovered to round-off; a broken one (H^2 below 10, H^0.5 above,
+    continuous) gives each branch's exponent over its range and neither over the whole."""
+    from mrpost.rheology import power_law_fit
+    x = np.logspace(0, 3, 10)
+    f = power_law_fit(x, 3.0 * x ** 1.5)
+    assert abs(f.exponent - 1.5) < 1e-12 and abs(f.prefactor - 3.0) < 1e-10
+    y = np.where(x < 10, x ** 2, 100 * (x / 10) ** 0.5)
+    e = 0.01 * y
+    lo = power_law_fit(x, y, e, xmax=10.0)
+    hi = power_law_fit(x, y, e, xmin=10.0)
+    assert abs(lo.exponent - 2.0) < 1e-9 and lo.n == 4 and lo.xmax == 10.0
+    assert abs(hi.exponent - 0.5) < 1e-9 and hi.n == 7 and hi.xmin == 10.0
+    whole = power_law_fit(x, y, e, scale=False)
+    assert 0.6 < whole.exponent < 1.9 and whole.chi2 / whole.dof > 100
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_power_law_recovers_noisy_exponent(seed):
+    from mrpost.rheology import power_law_fit
+    rng = np.random.default_rng(seed)
+    x = np.logspace(0, 3, 8)
+    y0 = 0.2 * x ** 2
+    e = 0.05 * y0
+    f = power_law_fit(x, y0 + rng.normal(0, e), e)
+    assert abs(f.exponent - 2.0) < 3 * f.exponent_err
+    assert 0.005 < f.exponent_err < 0.05       # sigma ln y = 0.05 over 3 decades: ~0.013
+    assert f.dof == 6
+
+
+def test_power_law_errors_are_honest():
+    """Over many draws the exponents scatter by the reported error (errors from the bars)."""
+    from mrpost.rheology import power_law_fit
+    rng = np.random.default_rng(7)
+    x = np.logspace(0, 2, 6)
+    y0 = 5.0 * x ** 1.5
+    e = 0.1 * y0
+    fits = [power_law_fit(x, y0 * np.exp(rng.normal(0, 0.1, x.size)), e, scale=False)
+            for _ in range(400)]
+    p = np.array([f.exponent for f in fits])
+    err = np.mean([f.exponent_err for f in fits])
+    assert abs(p.std() / err - 1) < 0.12
+    assert abs(p.mean() - 1.5) < 4 * err / np.sqrt(len(p))
+
+
+def test_power_law_drops_nonpositive_and_needs_two_points():
+    from mrpost.rheology import power_law_fit
+    f = power_law_fit([1, 2, 4, 8], [-1.0, 4.0, 16.0, 64.0], [0.1, 0.4, 1.6, 6.4])
+    assert f.n == 3 and abs(f.exponent - 2.0) < 1e-12
+    with pytest.raises(ValueError, match="need 2 points"):
+        power_law_fit([1, 2, 4], [1.0, 0.0, -2.0])
+    with pytest.raises(ValueError, match="need 2 points"):
+        power_law_fit([1, 2, 4], [1.0, 2.0, 4.0], xmin=3)
