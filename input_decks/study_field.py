@@ -152,7 +152,9 @@ def run_result(out, case, field, V):
         r[col] = s.mean if s else math.nan
     tab = sweep.read_table(rdir / "mag.txt") if (rdir / "mag.txt").exists() else None
     r["unconverged"] = float(tab["f_mag[6]"][-1]) if tab is not None else math.nan
-    r["evals"] = float(np.mean(tab["f_mag[1]"])) if tab is not None else math.nan
+    # f_mag[1] is 0 on the steps without a solve: per solve, times the solve interval
+    every = float(json.loads((rdir / "params.json").read_text())["vars"].get("mag_every", 1))
+    r["evals"] = float(np.mean(tab["f_mag[1]"])) * every if tab is not None else math.nan
     st = sweep.read_table(rdir / "stress.txt")
     r["gdot"] = float(np.mean(st["v_gdot"]))
     r["strain"] = r["gdot"] * float(st["v_time"][-1])
@@ -276,13 +278,14 @@ def table(out):
     for model in MODELS:
         print(f"### {LABELS[model]}\n")
         print("| mu0 H (mT) | V (m/s) | n | tau_up (Pa) | dtau_up (Pa) | tau_bulk (Pa) | "
-              "dtau_bulk (Pa) | Mp/Msat | Ms (A/m) | Ms/H | Ma | strain | status up / bulk |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+              "dtau_bulk (Pa) | Mp/Msat | Ms (A/m) | Ms/H | Ma | dtau_up/(mu0 Mp^2) | strain | "
+              "status up / bulk |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for mT in FIELDS_MT:
             for V in RATES:
                 d = S.get((f"main_{model}_B{mT:g}mT", V))
                 if not d or not d["n"]:
-                    print(f"| {mT:g} | {V} | 0 | not run | | | | | | | | | |")
+                    print(f"| {mT:g} | {V} | 0 | not run | | | | | | | | | | |")
                     continue
                 print(f"| {mT:g} | {V} | {d['n']} | {fmt(d['tau_up'], d['tau_up_err'])} | "
                       f"{fmt(d['dtau_up'], d['dtau_up_err'])} | "
@@ -290,7 +293,7 @@ def table(out):
                       f"{fmt(d['dtau_bulk'], d['dtau_bulk_err'])} | {d['Mp'] / M_SAT:.4g} | "
                       f"{d['Ms']:.4g} | {d['Ms'] / H_of(mT):.3g} | "
                       f"{float(rheology.mason_number(d['gdot'], M=d['Mp'])):.2g} | "
-                      f"{d['strain']:.3g} | "
+                      f"{d['dtau_up'] / (MU0 * d['Mp'] ** 2):.3g} | {d['strain']:.3g} | "
                       f"{d['status']} / {d['status_bulk']} |")
         print()
     print("## Slopes d log(dtau) / d log(mu0 H)\n")
@@ -315,6 +318,23 @@ def table(out):
                     (f"{f.exponent:.3g} ± {f.exponent_err:.2g} (chi2/dof {f.chi2:.2g}/{f.dof})"
                      if f else "–") for f in reg.values()) + " |")
         print()
+    print("### against the particles' magnetization: d ln(dtau) / d ln(Mp), all fields\n")
+    print("| model | V (m/s) | dtau_up | dtau_bulk |")
+    print("|---|---|---|---|")
+    for model in MODELS:
+        for V in RATES:
+            cells = []
+            for col in ("dtau_up", "dtau_bulk"):
+                _, y, e = curve(S, model, V, col)
+                M = curve(S, model, V, "Mp")[1]
+                try:
+                    f = rheology.power_law_fit(M, y, e)
+                    cells.append(f"{f.exponent:.3g} ± {f.exponent_err:.2g} (chi2/dof "
+                                 f"{f.chi2:.2g}/{f.dof})")
+                except ValueError:
+                    cells.append("–")
+            print(f"| {model} | {V} | " + " | ".join(cells) + " |")
+    print()
     V = RATES[-1]
     print(f"## Far-field correction: physical preset, far_field none against slab (V {V} m/s)\n")
     compare(S, [(f"{mT:g} mT", f"main_physical_B{mT:g}mT", f"ffnone_physical_B{mT:g}mT")
@@ -323,6 +343,11 @@ def table(out):
           f"({CELL_FIELD_MT:g} mT, V {V} m/s)\n")
     compare(S, [(m, f"main_{m}_B{CELL_FIELD_MT:g}mT", f"papercell_{m}_B{CELL_FIELD_MT:g}mT")
                 for m in CELL_MODELS], V, ("tau_up", "tau_bulk"), "reduced", "paper cell")
+    phys = [d for k, d in S.items() if d["n"] and "physical" in k[0]]
+    if phys:
+        print(f"\nphysical preset: {min(d['evals'] for d in phys):.1f} to "
+              f"{max(d['evals'] for d in phys):.1f} field evaluations per solve (seed means), "
+              f"unconverged solves (f_mag[6]) at most {max(d['unconverged'] for d in phys):g}")
     runs = [d for d in S.values() if d["n"]]
     cpu = sum(d["wall_s"] * d["n"] for d in runs if math.isfinite(d["wall_s"]))
     print(f"\nsum of the runs' wall times: {cpu / 60:.1f} min (each run serial, niced)")
