@@ -278,7 +278,7 @@ def table(out):
     for model in MODELS:
         print(f"### {LABELS[model]}\n")
         print("| mu0 H (mT) | V (m/s) | n | tau_up (Pa) | dtau_up (Pa) | tau_bulk (Pa) | "
-              "dtau_bulk (Pa) | Mp/Msat | Ms (A/m) | Ms/H | Ma | dtau_up/(mu0 Mp^2) | strain | "
+              "dtau_bulk (Pa) | Mp/Msat | Ms (A/m) | Ms/H | Ma | dtau_bulk/(mu0 Mp^2) | strain | "
               "status up / bulk |")
         print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for mT in FIELDS_MT:
@@ -293,7 +293,7 @@ def table(out):
                       f"{fmt(d['dtau_bulk'], d['dtau_bulk_err'])} | {d['Mp'] / M_SAT:.4g} | "
                       f"{d['Ms']:.4g} | {d['Ms'] / H_of(mT):.3g} | "
                       f"{float(rheology.mason_number(d['gdot'], M=d['Mp'])):.2g} | "
-                      f"{d['dtau_up'] / (MU0 * d['Mp'] ** 2):.3g} | {d['strain']:.3g} | "
+                      f"{d['dtau_bulk'] / (MU0 * d['Mp'] ** 2):.3g} | {d['strain']:.3g} | "
                       f"{d['status']} / {d['status_bulk']} |")
         print()
     print("## Slopes d log(dtau) / d log(mu0 H)\n")
