@@ -3,7 +3,7 @@
 
     .venv/bin/python benchmarks/scaling.py [--steps 1000] [--np 2] [--count-np 1,2,4,8]
         [--workdir /tmp/mr-bench-scaling] [--json out.json] [--skip-speed] [--skip-counts]
-        [--cells paper,10x10] [--reps 3] [--base /work/bin/liggghts-mr-c1104e5]
+        [--cells paper,10x10] [--reps 3] [--base OLD/liggghts-mr]
 
 speed: the project's deck input_decks/in.shear_cell (28 %, field on, every 50, halo yes,
 y periodic, pack_format data) for the paper's cell (125 x 25 x 69.6 um), replicated 10x in x,
@@ -106,7 +106,7 @@ def main():
     ap.add_argument("--cells", default="paper,x10,gap10,10x10,paper:0,10x10:0",
                     help="cells (CELLS), cell:k with -var sort k; the first is the reference")
     ap.add_argument("--base", default=None,
-                    help="another liggghts-mr binary (e.g. /work/bin/liggghts-mr-c1104e5): each "
+                    help="another liggghts-mr binary (e.g. a build of an older commit): each "
                          "cell also as cell@base, run by it, interleaved with this build's")
     ap.add_argument("--count-np", default="1,2,4,8")
     ap.add_argument("--count-cells", default="x10,10x10")

@@ -26,6 +26,7 @@ M). Sets (all y periodic, phi 0.28 unless said):
               2e-10, 2e-10, 1e-10 s (STOKES; k dt 0.3, 0.6, 0.6), cutoff_gap 0.5, seeds 1 2 3
   stokes_gap  cutoff_gap 0.2 at 2V (eta 0.02, St 0.40), seeds 1 2 3
   stokes_gap1 cutoff_gap 0.2 at 2V with eta 0.04 (St 0.20), seed 1: the paired St check
+  gapscan     cutoff_gap 0.3 and 0.1 as stokes_gap, seeds 1 2 3: the cutoff within 20 % of KD
   newton      seed 1, 2V (gdot 2.67e5 1/s) at eta 0.04 (St 0.20) and 0.02 (St 0.40)
   newton_half seed 1, V/2 at eta 0.01 (St 0.20; 4x the steps)
   dtcheck     seed 1, eta 0.04 at dt 1e-10 s (k dt 0.3): the time-step check of the stokes set
@@ -84,7 +85,7 @@ SAMPLES = 150         # table rows per field-off run (nout scaled with the steps
 # (eta Pa s, dt s): St = rho a^2 gdot / eta 0.21, 0.105, 0.052 at V_SCALED; the explicit
 # lubrication's k dt (k = c/m_eff at min_gap) is 0.3, 0.6, 0.6, below the init check's 1
 STOKES = ((0.08, 1e-10), (0.04, 2e-10), (0.02, 2e-10))
-GAPS = ("0.5", "0.2")
+GAPS = ("0.5", "0.3", "0.2", "0.1")
 FLOW_V = (0.07, 0.21, 0.49)
 FLOW_ON = dict(ybound="periodic", phi="0.28", t_run="10e-6", nout="200", every="50")
 MASON_H = (7957.747, 31830.99)   # A/m: mu0 H = 0.01 T and 0.04 T (physical: M ~ 3H, 4x)
@@ -170,6 +171,11 @@ def plan(sets):
         elif s == "dtcheck":       # seed 1: eta 0.04 at dt 1e-10 s (k dt 0.3 instead of 0.6)
             out.append(Case("dtcheck_eta0.04_dt1e-10_s1", V_SCALED, strain_run(
                 0.04, V_SCALED, 1e-10, phi="0.28", seed=1)))
+        elif s == "gapscan":       # cutoff_gap 0.3 and 0.1 as stokes_gap: the cutoff that
+            for seed in SEEDS:     # brings eta_r(0.28) within 20 % of KD (0.64)
+                for g in ("0.3", "0.1"):
+                    out.append(Case(f"stokes_g{g}_2V_eta0.02_s{seed}", 2 * V_SCALED, strain_run(
+                        0.02, 2 * V_SCALED, 2e-10, phi="0.28", seed=seed, lub_gap=g)))
         elif s == "stokes_gap1":   # cutoff_gap 0.2, seed 1, 2V at St 0.20: the paired St check
             out.append(Case("stokes_g0.2_2V_eta0.04_s1", 2 * V_SCALED, strain_run(
                 0.04, 2 * V_SCALED, 2e-10, phi="0.28", seed=1, lub_gap="0.2")))
@@ -186,7 +192,7 @@ def plan(sets):
                         FLOW_ON, lubrication="yes", seed=1, magnet="physical", mag_every="50",
                         H=f"{H:.7g}"), field="on"))
     known = {"phi", "nolub", "rate", "gap", "long", "paper", "stokes", "stokes_gap", "newton",
-             "newton_half", "stokes_gap1", "dtcheck",
+             "newton_half", "stokes_gap1", "dtcheck", "gapscan",
              "dense",
              "flowon", "mason"}
     bad = set(sets) - known
