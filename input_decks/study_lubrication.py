@@ -384,17 +384,10 @@ def off_summary(groups):
 
 
 def line_fit(x, y, err=None):
-    """Straight line y = a + b x (weighted by 1/err^2 when given): (a, a_err, b, b_err, chi2)."""
-    x, y = np.asarray(x, float), np.asarray(y, float)
-    if err is None:
-        (b, a), cov = np.polyfit(x, y, 1, cov=True) if len(x) > 2 else (np.polyfit(x, y, 1),
-                                                                         np.full((2, 2), np.nan))
-        chi2 = math.nan
-    else:
-        w = 1.0 / np.asarray(err, float)
-        (b, a), cov = np.polyfit(x, y, 1, w=w, cov="unscaled")
-        chi2 = float(np.sum(((y - a - b * x) * w) ** 2))
-    return float(a), float(math.sqrt(cov[1, 1])), float(b), float(math.sqrt(cov[0, 0])), chi2
+    """Straight line y = a + b x by mrpost.rheology.bingham_fit (the one line fit; weighted by
+    1/err^2 with absolute errors when given): (a, a_err, b, b_err, chi2; chi2 nan unweighted)."""
+    f = rheology.bingham_fit(x, y, err)
+    return f.tau0, f.tau0_err, f.eta0, f.eta0_err, (f.chi2 if f.weighted else math.nan)
 
 
 def stokes_limit(groups, gap, column="tau_bulk", slope_other=math.nan):
