@@ -44,7 +44,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import study_models  # noqa: E402  (CELLS: the reduced cell)
 import sweep  # noqa: E402
-from mrpost import contract, rheology  # noqa: E402
+from mrpost import contract, rheology, stats  # noqa: E402
 from mrpost.constants import MU0, M_SAT  # noqa: E402
 
 MODELS = {
@@ -167,8 +167,7 @@ def seed_mean(rs, key):
     v = np.array([r[key] for r in rs if r and math.isfinite(r[key])])
     if len(v) == 0:
         return math.nan, math.nan, 0
-    e = v.std(ddof=1) / math.sqrt(len(v)) if len(v) > 1 else math.nan
-    return float(v.mean()), float(e), len(v)
+    return (*stats.seed_mean(v), len(v))
 
 
 def collect(out, sets):

@@ -331,9 +331,7 @@ def case_result(out, case):
 
 def seed_mean(rs, key):
     """Mean over seeds and the seed scatter std/sqrt(n)."""
-    v = np.array([r[key] for r in rs], float)
-    return float(v.mean()), (float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
-                             else math.nan)
+    return stats.seed_mean([r[key] for r in rs])
 
 
 def collect(out, cases):
@@ -417,8 +415,7 @@ def stokes_limit(groups, gap, column="tau_bulk", slope_other=math.nan):
     a = np.array(list(icpt.values()))
     d = dict(gap=gap, St=St, y=y, e=e, n_st=len(keys), slope=slope,
              slopes=[f[2] for f in fits.values()], seeds=icpt,
-             a=float(a.mean()), a_err=float(a.std(ddof=1) / math.sqrt(len(a)))
-             if len(a) > 1 else math.nan)
+             a=stats.seed_mean(a)[0], a_err=stats.seed_mean(a)[1])
     if len(keys) >= 2 and all(np.isfinite(e)):
         d["unpaired"] = line_fit(St, y, e)
     return d

@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT / "benchmarks"), str(ROOT / "tests")]
 import mrbench as mb  # noqa: E402  (frozen_deck, data files, run)
 import farfield_reference as fr  # noqa: E402  (the chain lattice of the far-field tests)
-from mrpost import figures, runner  # noqa: E402
+from mrpost import figures, runner, stats  # noqa: E402
 
 PHIS = (0.1, 0.2, 0.28, 0.35)
 SEEDS = (1, 2, 3)
@@ -210,7 +210,7 @@ def summarize(done):
                     if not rs:
                         break
                     mu = np.array([r["mu"] for r in rs])
-                    row[applied] = (mu.mean(), mu.std(ddof=1) / math.sqrt(len(mu)), len(mu))
+                    row[applied] = (*stats.seed_mean(mu), len(mu))
                     row["phi_film"] = float(np.mean([r["phi_film"] for r in rs]))
                     row["n"] = int(np.mean([r["n"] for r in rs]))
                     row["evals"] = max(r["evals"] for r in rs)

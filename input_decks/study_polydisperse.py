@@ -49,6 +49,7 @@ sys.path.insert(0, str(HERE))
 import mrcell_pack  # noqa: E402
 import study_cases  # noqa: E402
 import sweep  # noqa: E402
+from mrpost import stats  # noqa: E402
 
 R_MONO = 2e-6
 GSD = 1.5
@@ -198,9 +199,7 @@ def run_result(out, name, seed, t_run):
 
 
 def mean_se(v):
-    v = np.asarray(v, float)
-    return float(v.mean()), (float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
-                             else float("nan"))
+    return stats.seed_mean(v)
 
 
 def size_bins(sizes):

@@ -210,6 +210,16 @@ def tail_mean(y, n: int) -> float:
     return float(np.mean(y[-n:])) if len(y) else float("nan")
 
 
+def seed_mean(values):
+    """Mean over independent runs (seeds) and its error from their scatter, std/sqrt(n)
+    (ddof 1; NaN for a single run): (mean, error)."""
+    v = np.asarray(values, float)
+    if len(v) == 0:
+        return float("nan"), float("nan")
+    return float(v.mean()), (float(v.std(ddof=1) / math.sqrt(len(v))) if len(v) > 1
+                             else float("nan"))
+
+
 # ------------------------------------------------------------------------------------------
 # steady value of a series
 # ------------------------------------------------------------------------------------------

@@ -110,3 +110,13 @@ def test_trend_slope_and_too_few_blocks():
     assert tr.slope == pytest.approx(0.5, rel=1e-2) and tr.significant and tr.n_blocks == 16
     tr = trend(np.ones(3), block_size=1)
     assert tr.n_blocks == 3 and not tr.significant and np.isnan(tr.p_value)
+
+
+def test_seed_mean_is_mean_and_scatter_over_sqrt_n():
+    from mrpost.stats import seed_mean
+    m, e = seed_mean([1.0, 2.0, 4.0])
+    assert m == pytest.approx(7.0 / 3.0, rel=1e-14, abs=0)
+    assert e == pytest.approx(np.std([1.0, 2.0, 4.0], ddof=1) / np.sqrt(3.0), rel=1e-14, abs=0)
+    m, e = seed_mean([5.0])
+    assert m == 5.0 and np.isnan(e)
+    assert all(np.isnan(seed_mean([])))
