@@ -24,13 +24,17 @@ using namespace FixConst;
 const char *const FixMRMagnetize::MOMENT_PROPERTY = "mr_moment";
 
 namespace {
+// solver krylov's records of the previous solve (not restarted: a run starts from the
+// external-field moments); the step -1 marks an atom without one
+const char *const PREVIOUS_PROPERTY = "mr_moment_previous";
 const char *const STYLE = "Fix mr/magnetize";
 const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
 }
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), warned_applied_(false), have_moments_(false), list_stale_(true),
-      fix_moment_(0), list_(0), pair_(0), last_iterations_(0),
+      fix_moment_(0), fix_prev_(0), solved_step_(-1), prev_step_(-1), list_(0), pair_(0),
+      last_iterations_(0),
       last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
 {
   if (narg < 4 || strcmp(arg[3], "field") != 0)
@@ -68,6 +72,14 @@ void FixMRMagnetize::post_create()
                               "yes", "yes", "no", "0.", "0.", "0."};
     fix_moment_ = modify->add_fix_property_atom(11, const_cast<char **>(fixarg), style);
   }
+  if (!krylov()) return;
+  fix_prev_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(
+      PREVIOUS_PROPERTY, "property/atom", "vector", 5, 0, style, false));
+  if (!fix_prev_) {
+    const char *fixarg[13] = {PREVIOUS_PROPERTY, "all", "property/atom", PREVIOUS_PROPERTY,
+                              "vector", "no", "no", "no", "0.", "0.", "0.", "-1.", "-1."};
+    fix_prev_ = modify->add_fix_property_atom(13, const_cast<char **>(fixarg), style);
+  }
 }
 
 void FixMRMagnetize::init()
@@ -80,6 +92,10 @@ void FixMRMagnetize::init()
   fix_moment_ = static_cast<FixPropertyAtom *>(
       modify->find_fix_property(MOMENT_PROPERTY, "property/atom", "vector", 3, 0, style));
   check_group_overlap();
+  if (krylov())
+    fix_prev_ = static_cast<FixPropertyAtom *>(
+        modify->find_fix_property(PREVIOUS_PROPERTY, "property/atom", "vector", 5, 0, style));
+  solved_step_ = prev_step_ = -1;
 
   pair_ = MR::dipole_pair(lmp);
   if (set_.local()) {
@@ -136,6 +152,7 @@ void FixMRMagnetize::setup_pre_force(int)
   // Modify::setup would reset a just-created property/atom to its defaults
   // after this call; the moments set here are the initial values.
   fix_moment_->just_created = 0;
+  if (fix_prev_) fix_prev_->just_created = 0;
   update_moments(true);
 }
 
@@ -363,6 +380,11 @@ void FixMRMagnetize::check_film()
             "cutoff sphere), got %g to %g", STYLE, id, -glob[2], glob[1]);
 }
 
+bool FixMRMagnetize::krylov() const
+{
+  return set_.local() && set_.solver == MR::MagnetizeSettings::SOLVER_KRYLOV;
+}
+
 void FixMRMagnetize::vector_to_moments(const std::vector<double> &v)
 {
   MR::unpack_moments(group_atoms(), v, fix_moment_->array_atom);
@@ -381,6 +403,7 @@ void FixMRMagnetize::apply_T(const std::vector<double> &v, std::vector<double> &
 void FixMRMagnetize::solve_krylov()
 {
   const MR::GroupAtoms g = group_atoms();
+  const bigint step = update->ntimestep;
   {  // the positions are fixed during the solve: the pairs' table once, at the first T v
     const MR::DipoleAtoms atoms = {atom->x, atom->radius, fix_moment_->array_atom};
     const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh,
@@ -390,6 +413,14 @@ void FixMRMagnetize::solve_krylov()
   }
   std::vector<double> m;
   MR::pack_moments(g, fix_moment_->array_atom, m);
+  // The warm start: the last solve's moments extrapolated from the solve before it (the
+  // residual of the start then shrinks like the square of the step); the last solve's
+  // moments become the records
+  if (solved_step_ >= 0 && step > solved_step_) {
+    MR::warm_start_moments(g, (double)prev_step_, (double)solved_step_, (double)step,
+                           fix_prev_->array_atom, m);
+    prev_step_ = solved_step_;
+  }
   const MR::DotProduct dot = [this](const MR::Vec &a, const MR::Vec &b) {
     return global_sum(MR::serial_dot(a, b));
   };
@@ -400,6 +431,7 @@ void FixMRMagnetize::solve_krylov()
   last_iterations_ = r.applications;
   last_residual_ = r.residual;
   if (r.breakdown) {
+    solved_step_ = prev_step_ = -1;  // the external-field moments: no records to go on from
     // the point-dipole polarization catastrophe: 1/alpha - T not positive definite
     if (reset_diverged())
       MR_WARN(lmp, "%s %s: solver krylov: the mutual-induction system has no bounded solution "
@@ -410,7 +442,7 @@ void FixMRMagnetize::solve_krylov()
     return;
   }
   vector_to_moments(m);
-  st_.moments_step = update->ntimestep;
+  st_.moments_step = solved_step_ = step;
   if (!r.converged && count_unconverged())
     MR_WARN(lmp, "%s %s: solver krylov reached max_iter %d field evaluations at step "
             BIGINT_FORMAT " with residual %g > tolerance %g (further cases counted in "

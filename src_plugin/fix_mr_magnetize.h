@@ -54,6 +54,11 @@ class FixMRMagnetize : public Fix {
   bool list_stale_;    // mode local: reneighbored since the local list was built
 
   class FixPropertyAtom *fix_moment_;
+  // solver krylov: each atom's record of the solve before the last (MR::warm_start_moments,
+  // 5 per atom, migrating with the atom) for the extrapolated warm start; the steps of the last solve
+  // and of these records (-1: none; a run starts without, from the external-field moments)
+  class FixPropertyAtom *fix_prev_;
+  bigint solved_step_, prev_step_;
   class NeighList *list_;
   class PairMRDipole *pair_;
 
@@ -82,6 +87,7 @@ class FixMRMagnetize : public Fix {
   // solver krylov: T v (the truncated sum and the far-field term, no H0; the ghost
   // communication inside)
   void apply_T(const std::vector<double> &v, std::vector<double> &Tv);
+  bool krylov() const;  // mode local, solver krylov
   void solve_krylov();
   void vector_to_moments(const std::vector<double> &v);
 };

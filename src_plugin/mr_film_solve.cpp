@@ -67,6 +67,33 @@ void field_operator(DipoleTensors &t, double *const *mom, const GroupAtoms &g,
   }
 }
 
+int warm_start_moments(const GroupAtoms &g, double prev_step, double solved, double step,
+                       double *const *prev, Vec &m)
+{
+  const double s = (step - solved) / (solved - prev_step);
+  const bool ahead = prev_step >= 0.0 && prev_step < solved && s <= 1.0;
+  int n = 0;
+  for (int i = 0; i < g.nlocal; ++i) {
+    if (!g.in(i)) continue;
+    double *p = prev[i], *mi = &m[3 * i];
+    double rate = -1.0;
+    if (ahead && p[3] == prev_step) {
+      const double d[3] = {mi[0] - p[0], mi[1] - p[1], mi[2] - p[2]};
+      rate = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / (solved - prev_step);
+      for (int k = 0; k < 3; ++k) p[k] = mi[k];
+      if (p[4] < 0.0 || rate <= WARM_JUMP * p[4]) {
+        for (int k = 0; k < 3; ++k) mi[k] += s * d[k];
+        ++n;
+      }
+    } else {
+      for (int k = 0; k < 3; ++k) p[k] = mi[k];
+    }
+    p[3] = solved;
+    p[4] = rate;
+  }
+  return n;
+}
+
 MomentSolve solve_moments_krylov(const GroupAtoms &g, const MagnetizationCurve &curve,
                                  bool demag, const double *H, bool nonsymmetric, double tol,
                                  int max_apply, const LinearOperator &T, const DotProduct &dot,
@@ -110,13 +137,21 @@ MomentSolve solve_moments_krylov(const GroupAtoms &g, const MagnetizationCurve &
     out.breakdown = r.breakdown;
     return out;
   }
+  // each particle's demag solve starts from its M of the previous evaluation (the warm
+  // start's |m|/V at the first): the fields of successive evaluations differ little
+  Vec Mlast(nlocal, 0.0);
+  for (int i = 0; i < nlocal; ++i)
+    if (g.in(i) && (size_t)(3 * i + 2) < m.size())
+      Mlast[i] = std::sqrt(m[3 * i] * m[3 * i] + m[3 * i + 1] * m[3 * i + 1] +
+                           m[3 * i + 2] * m[3 * i + 2]) /
+                 (FOUR_THIRDS_PI * radius[i] * radius[i] * radius[i]);
   const MomentCurve gcurve = [&](int i, const double *Hi, double *mi, double *J) {
     if (!g.in(i)) {
       for (int k = 0; k < 3; ++k) mi[k] = 0.0;
       for (int k = 0; k < 9; ++k) J[k] = 0.0;
       return;
     }
-    moment_and_jacobian(curve, demag, radius[i], Hi, mi, J);
+    moment_and_jacobian(curve, demag, radius[i], Hi, mi, J, &Mlast[i]);
   };
   const NewtonKrylovResult r = newton_krylov(T, H0, gcurve, m, tol, max_apply, restart, dot);
   out.applications = r.applications;

@@ -60,6 +60,20 @@ FilmCheck film_check(const GroupAtoms &g, const FilmSlab &f);
 void field_operator(DipoleTensors &t, double *const *mom, const GroupAtoms &g,
                     const FilmSlab *f, const GlobalSum &sum, const Vec &v, Vec &Tv);
 
+// solver krylov's warm start (doc/far_field.md, "Solver targets"). m (packed, 3 per atom):
+// the moments of the last solve, at step `solved`; prev (5 per atom index): each atom's record
+// of the solve before it -- its moment, the step, and the rate |dm| / step at which the
+// moment changed into it (-1: not known). A group atom whose record is of step prev_step
+// (prev_step < solved) moves along its last change, m + s (m - m_prev) with
+// s = (step - solved) / (solved - prev_step) if s <= 1 and its rate of change did not jump
+// to more than WARM_JUMP times the one before (a partner crossed the cutoff sphere: the
+// truncated sum is discontinuous, and carrying the jump over would make it again); the
+// others (inserted since, no record) keep m. Then every group atom's record is m of step
+// solved. Returns how many atoms were extrapolated.
+const double WARM_JUMP = 3.0;
+int warm_start_moments(const GroupAtoms &g, double prev_step, double solved, double step,
+                       double *const *prev, Vec &m);
+
 struct MomentSolve {
   int applications;  // field evaluations
   double residual;

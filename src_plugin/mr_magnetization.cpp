@@ -88,7 +88,7 @@ double MagnetizationCurve::dMdH(double H) const
 }
 
 double solve_demag(const MagnetizationCurve &curve, double H, double N, double tol,
-                   int *iterations)
+                   int *iterations, double guess)
 {
   if (iterations) *iterations = 0;
   if (H <= 0.0) return 0.0;
@@ -98,7 +98,7 @@ double solve_demag(const MagnetizationCurve &curve, double H, double N, double t
   double lo = 0.0, hi = H / N;
   if (curve.kind == CURVE_SATURATED) return curve.Ms < hi ? curve.Ms : hi;
 
-  double M = curve.M(H) < hi ? curve.M(H) : 0.5 * hi;
+  double M = guess > lo && guess < hi ? guess : (curve.M(H) < hi ? curve.M(H) : 0.5 * hi);
   const int max_iter = 200;
   int it = 0;
   for (; it < max_iter; ++it) {

@@ -42,14 +42,18 @@ struct MagnetizationCurve {
 // Solves M = f(H - N M) for the magnetization of a body with demagnetizing
 // factor N (1/3 for a sphere) in the applied field H >= 0. The root is
 // bracketed in [0, H/N]; safeguarded Newton, |M - f(H - N M)| <= tol * max(M, 1).
+// guess: where Newton starts if inside the bracket (a particle's M of the previous field
+// evaluation: 2-3 iterations instead of ~12 from f(H)); otherwise from f(H) or H/(2N).
 // Returns M; *iterations (optional) receives the iteration count.
 double solve_demag(const MagnetizationCurve &curve, double H, double N = 1.0 / 3.0,
-                   double tol = 1e-14, int *iterations = 0);
+                   double tol = 1e-14, int *iterations = 0, double guess = -1.0);
 
-// M of a particle: the curve itself (demag = false) or the sphere's demag solve.
-inline double magnetization(const MagnetizationCurve &curve, double H, bool demag)
+// M of a particle: the curve itself (demag = false) or the sphere's demag solve (from
+// guess, see solve_demag).
+inline double magnetization(const MagnetizationCurve &curve, double H, bool demag,
+                            double guess = -1.0)
 {
-  return demag ? solve_demag(curve, H) : curve.M(H);
+  return demag ? solve_demag(curve, H, 1.0 / 3.0, 1e-14, 0, guess) : curve.M(H);
 }
 
 }  // namespace MR

@@ -23,8 +23,10 @@ inline double magnetization_slope(const MagnetizationCurve &curve, double H, dou
 
 // m (A m^2) of a sphere of radius R in H (A/m) and J = dm/dH (row major, m^3):
 // V [ (M/h) (1 - e e^T) + M'(h) e e^T ], e = H/h; V M'(0) 1 in zero field.
+// Mlast (optional, in and out): the particle's M of its previous evaluation, where the demag
+// solve starts (solve_demag's guess; <= 0: none), then this evaluation's M.
 inline void moment_and_jacobian(const MagnetizationCurve &curve, bool demag, double R,
-                                const double *H, double *m, double *J)
+                                const double *H, double *m, double *J, double *Mlast = 0)
 {
   const double V = FOUR_THIRDS_PI * R * R * R;
   const double h = std::sqrt(H[0] * H[0] + H[1] * H[1] + H[2] * H[2]);
@@ -34,9 +36,11 @@ inline void moment_and_jacobian(const MagnetizationCurve &curve, bool demag, dou
       m[a] = 0.0;
       for (int b = 0; b < 3; ++b) J[3 * a + b] = a == b ? s : 0.0;
     }
+    if (Mlast) *Mlast = 0.0;
     return;
   }
-  const double M = magnetization(curve, h, demag);
+  const double M = magnetization(curve, h, demag, Mlast ? *Mlast : -1.0);
+  if (Mlast) *Mlast = M;
   const double secant = V * M / h, slope = V * magnetization_slope(curve, h, M, demag);
   const double e[3] = {H[0] / h, H[1] / h, H[2] / h};
   for (int a = 0; a < 3; ++a) {

@@ -402,6 +402,28 @@ TEST(MomentJacobian, MatchesFiniteDifferences)
   }
 }
 
+// With the previous M as the demag solve's start (Mlast): the same moment and Jacobian,
+// and Mlast becomes this evaluation's M
+TEST(MomentJacobian, StartingFromThePreviousMagnetizationChangesNothing)
+{
+  const MR::MagnetizationCurve c = MR::MagnetizationCurve::three_domain();
+  const double R = 2e-6, V = 4.0 / 3.0 * PI * R * R * R;
+  for (double scale : {150.0, 7958.0, 2e5}) {
+    const double H[3] = {0.3 * scale, -0.2 * scale, scale};
+    double m0[3], J0[9], m1[3], J1[9];
+    MR::moment_and_jacobian(c, true, R, H, m0, J0);
+    const double M0 = std::sqrt(m0[0] * m0[0] + m0[1] * m0[1] + m0[2] * m0[2]) / V;
+    double Mlast = 1.001 * M0;
+    MR::moment_and_jacobian(c, true, R, H, m1, J1, &Mlast);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(m1[a], m0[a], 1e-13 * V * M0) << scale;
+    for (int a = 0; a < 9; ++a) EXPECT_NEAR(J1[a], J0[a], 1e-11 * std::fabs(J0[8])) << scale;
+    EXPECT_NEAR(Mlast, M0, 1e-13 * M0);
+    const double H0[3] = {0.0, 0.0, 0.0};
+    MR::moment_and_jacobian(c, true, R, H0, m1, J1, &Mlast);
+    EXPECT_EQ(Mlast, 0.0);
+  }
+}
+
 namespace {
 
 // A frozen cluster: n spheres of radius R on a jittered chain lattice, the dipole tensor

@@ -225,4 +225,82 @@ TEST(KrylovDriver, ZeroSusceptibilityAndTheFilmHelpers)
   EXPECT_DOUBLE_EQ(dHz[2], MR::farfield_term(MR::APPLIED_B, 1e3, c.xs[8], -1e-6, 6e-6, 6.0 * RP));
 }
 
+// --- warm_start_moments ----------------------------------------------------------------
+
+// Records of 5 per atom (moment, step, rate), as the fix's per-atom property holds them.
+struct Records {
+  std::vector<double> v;
+  std::vector<double *> p;
+  explicit Records(int n) : v(5 * n, 0.0), p(n)
+  {
+    for (int i = 0; i < n; ++i) p[i] = &v[5 * i], v[5 * i + 3] = v[5 * i + 4] = -1.0;
+  }
+};
+
+// moments moving linearly in time, m_i(t) = a_i + b_i t, of the group atoms 0..3 (packed:
+// zero outside the group); jump: atom 1's m_z 1 % higher from t = 2 on
+void linear_moments(double t, MR::Vec &m, bool jump = false)
+{
+  m.assign(15, 0.0);
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) m[3 * i + k] = 1e-13 * (1.0 + i + k) + 1e-17 * (k - i + 5) * t;
+  if (jump && t >= 2.0) m[3 * 1 + 2] *= 1.01;
+}
+
+TEST(WarmStart, ExtrapolatesSmoothChangesHoldsJumpsAndAtomsWithoutRecords)
+{
+  Cluster c = make_cluster();  // atom 4 outside the group
+  Records r(c.n);
+  for (int k = 0; k < 5; ++k) r.v[20 + k] = 7.0;  // outside the group: never touched
+  MR::Vec m, want;
+  // no records yet (prev_step -1): m stays, the records become m of the last solve
+  linear_moments(0.0, m);
+  const MR::Vec m0 = m;
+  EXPECT_EQ(MR::warm_start_moments(c.group(), -1.0, 0.0, 1.0, &r.p[0], m), 0);
+  EXPECT_EQ(m, m0);
+  for (int i = 0; i < 4; ++i) {
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(r.p[i][k], m0[3 * i + k]);
+    EXPECT_EQ(r.p[i][3], 0.0);
+    EXPECT_EQ(r.p[i][4], -1.0);
+  }
+  // step 2 from the solves at 0 and 1: exact for a linear motion; atom 2 inserted since
+  // (its record's step is not 0): it keeps its moment
+  r.p[2][3] = -1.0;
+  linear_moments(1.0, m);
+  const MR::Vec m1 = m;
+  EXPECT_EQ(MR::warm_start_moments(c.group(), 0.0, 1.0, 2.0, &r.p[0], m), 3);
+  linear_moments(2.0, want);
+  for (int q = 0; q < 12; ++q)
+    if (q / 3 == 2) EXPECT_EQ(m[q], m1[q]);
+    else EXPECT_NEAR(m[q], want[q], 1e-12 * std::fabs(want[q])) << q;
+  for (int k = 12; k < 15; ++k) EXPECT_EQ(m[k], 0.0);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(r.v[20 + k], 7.0);
+  EXPECT_GT(r.p[0][4], 0.0);
+  EXPECT_EQ(r.p[2][4], -1.0);
+  // step 3: atom 1's moment jumped at the last solve (a partner crossed the cutoff):
+  // held; the others move on
+  linear_moments(2.0, m, true);
+  const MR::Vec m2 = m;
+  EXPECT_EQ(MR::warm_start_moments(c.group(), 1.0, 2.0, 3.0, &r.p[0], m), 3);
+  linear_moments(3.0, want);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(m[3 + k], m2[3 + k]);
+  EXPECT_NEAR(m[0], want[0], 1e-12 * want[0]);
+  EXPECT_NEAR(m[6], want[6], 1e-12 * want[6]);  // atom 2 has its record now
+  // step 4: atom 1 moves smoothly again (its rate is below the jump's): extrapolated
+  linear_moments(3.0, m, true);
+  const MR::Vec m3 = m;
+  EXPECT_EQ(MR::warm_start_moments(c.group(), 2.0, 3.0, 4.0, &r.p[0], m), 4);
+  EXPECT_NEAR(m[5], 2.0 * m3[5] - m2[5], 1e-12 * m3[5]);
+  // irregular steps: linear in time (s = 1/2), and never further than the last interval
+  linear_moments(5.0, m, true);
+  EXPECT_EQ(MR::warm_start_moments(c.group(), 3.0, 5.0, 6.0, &r.p[0], m), 4);
+  linear_moments(6.0, want, true);
+  for (int q = 0; q < 12; ++q) EXPECT_NEAR(m[q], want[q], 1e-12 * want[q]) << q;
+  linear_moments(6.0, m, true);
+  const MR::Vec m6 = m;
+  EXPECT_EQ(MR::warm_start_moments(c.group(), 5.0, 6.0, 8.0, &r.p[0], m), 0);
+  EXPECT_EQ(m, m6);
+  EXPECT_EQ(r.p[0][3], 6.0);
+}
+
 }  // namespace

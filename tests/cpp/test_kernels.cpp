@@ -205,6 +205,37 @@ TEST(Demag, ThreeDomainSolvesTheEquation)
   EXPECT_GT(n, 100);
 }
 
+// The warm start of solver krylov's per-particle solve: from the particle's M of the
+// previous field evaluation (here 1e-4 off) Newton takes a few iterations instead of ~12,
+// to the same root; a guess outside the bracket [0, H/N] is ignored.
+TEST(Demag, GuessGivesTheSameRootInFewerIterations)
+{
+  const MR::MagnetizationCurve c = MR::MagnetizationCurve::three_domain();
+  int n = 0, cold = 0, warm = 0;
+  for (double H : demag_fields()) {
+    if (in_H2_gap(c.td, H)) continue;
+    int it0 = -1, it1 = -1, it2 = -1;
+    const double M0 = MR::solve_demag(c, H, 1.0 / 3.0, 1e-14, &it0);
+    for (double off : {1e-4, -1e-4}) {
+      const double M1 = MR::solve_demag(c, H, 1.0 / 3.0, 1e-14, &it1, M0 * (1.0 + off));
+      EXPECT_LT(rel(M1, M0), 1e-13) << H;
+      if (H > 3e5) continue;  // near and above H2, f(H) itself is a good start
+      EXPECT_LE(it1, 4) << H;
+      warm += it1;
+    }
+    if (H <= 3e5) cold += 2 * it0;
+    for (double bad : {-1.0, 0.0, 3.0 * H * (1.0 + 1e-9)}) {
+      EXPECT_EQ(MR::solve_demag(c, H, 1.0 / 3.0, 1e-14, &it2, bad), M0) << H;
+      EXPECT_EQ(it2, it0) << H;
+    }
+    EXPECT_EQ(MR::magnetization(c, H, true, M0 * (1.0 + 1e-4)),
+              MR::solve_demag(c, H, 1.0 / 3.0, 1e-14, 0, M0 * (1.0 + 1e-4)));
+    ++n;
+  }
+  EXPECT_GT(n, 100);
+  EXPECT_LT(2 * warm, cold);  // per solve: 2-4 against 5-14
+}
+
 TEST(Demag, ThreeDomainAgainstBranchClosedForms)
 {
   const MR::MagnetizationCurve c = MR::MagnetizationCurve::three_domain();
