@@ -17,10 +17,13 @@ three-domain curve with demag sphere, solver krylov, tolerance 1e-6, the solve e
 (local, external, local, ...) --reps times each; per field: the field evaluations of the
 cold start (step 0, from the external-field moments), their mean over steps 1..steps, the
 largest residual and the unconverged solves, and the best-of loop times and their ratio
-(a run's output: doc/local_solver_targets.txt)."""
+(a run's output: doc/local_solver_targets.txt). On a loaded machine the wall-clock loop
+times follow the load; the CPU times (user + sys of each run, less that of a one-step run of
+the same case: the start-up, the data file and the cold start) are printed beside them."""
 import argparse
 import os
 import re
+import resource
 from pathlib import Path
 
 import mrbench as mb
@@ -43,23 +46,38 @@ THERMO = "thermo_style custom step f_mag[1] f_mag[2] f_mag[6]\n"
 TARGET_MAX_ITER = 200   # bounds the cold start; the targets are <= 40 cold and <= 5 warm
 
 
+def cpu_run(wd, v):
+    """mb.run of the deck with the variables v in wd: (log text, CPU seconds of the run)."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    _, _, log = mb.run(mb.LIGGGHTS, mb.DECK, wd, variables=v)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return log, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+
+
 def targets(a, wd, thermo):
     """The issue-13 targets at each field (see the module docstring); prints one block per
     field and returns the rows."""
     rows = []
     for H in (float(h) for h in a.fields.split(",")):
-        loc = mb.shear_cell(a.steps, magnetism="local", nthermo=1, extra=thermo,
-                            demag="sphere", solver="krylov", tolerance=1e-6,
-                            max_iter=TARGET_MAX_ITER, mag_every=1, H=f"{H!r}")
-        ext = mb.shear_cell(a.steps, magnetism="external", nthermo=1, extra=thermo,
-                            demag="sphere", H=f"{H!r}")
+        def case(name, steps):
+            if name == "external":
+                return mb.shear_cell(steps, magnetism="external", nthermo=1, extra=thermo,
+                                     demag="sphere", H=f"{H!r}")
+            return mb.shear_cell(steps, magnetism="local", nthermo=1, extra=thermo,
+                                 demag="sphere", solver="krylov", tolerance=1e-6,
+                                 max_iter=TARGET_MAX_ITER, mag_every=1, H=f"{H!r}")
+        loc, ext = case("local", a.steps), case("external", a.steps)
         loops = {"local": [], "external": []}
+        cpus = {"local": [], "external": []}
+        start = {}   # CPU of a one-step run: start-up, data file, cold start
+        for name in ("local", "external"):
+            start[name] = cpu_run(wd / f"H{H:.0f}_{name}_1step", case(name, 1))[1]
         counts = None
         for rep in range(a.reps):
             for name, v in (("local", loc), ("external", ext)):
-                wall, out, log = mb.run(mb.LIGGGHTS, mb.DECK, wd / f"H{H:.0f}_{name}{rep}",
-                                        variables=v)
+                log, cpu = cpu_run(wd / f"H{H:.0f}_{name}{rep}", v)
                 loops[name].append(mb.parse_log(log)["loop"])
+                cpus[name].append(cpu - start[name])
                 if name == "local" and counts is None:
                     th = runner.thermo_blocks(log)[-1]
                     ev, res, bad = th["mag[1]"], th["mag[2]"], th["mag[6]"]
@@ -67,8 +85,11 @@ def targets(a, wd, thermo):
                     counts = dict(cold=ev[0], cold_res=res[0], warm=ev[1:].mean(),
                                   warm_max=ev[1:].max(), res_max=res.max(), bad=bad[-1])
         best = {k: min(v) for k, v in loops.items()}
+        bcpu = {k: min(v) for k, v in cpus.items()}
         row = dict(H=H, **counts, local=best["local"], external=best["external"],
-                   ratio=best["local"] / best["external"], loops=loops)
+                   ratio=best["local"] / best["external"], loops=loops,
+                   cpu_local=bcpu["local"], cpu_external=bcpu["external"],
+                   cpu_ratio=bcpu["local"] / bcpu["external"], cpus=cpus)
         rows.append(row)
         print(f"H {H:.6g} A/m (mu0 H {H * mb.MU0:.3g} T), {a.steps} steps, "
               f"{a.reps} interleaved repetitions:")
@@ -79,6 +100,11 @@ def targets(a, wd, thermo):
         print(f"   loop best-of: local {row['local']:.3f} s, external {row['external']:.3f} s,"
               f" ratio {row['ratio']:.2f}  (local {', '.join(f'{t:.3f}' for t in loops['local'])};"
               f" external {', '.join(f'{t:.3f}' for t in loops['external'])})")
+        print(f"   CPU best-of (less a one-step run's, local {start['local']:.2f} s, external "
+              f"{start['external']:.2f} s): local {row['cpu_local']:.3f} s, external "
+              f"{row['cpu_external']:.3f} s, ratio {row['cpu_ratio']:.2f}  (local "
+              f"{', '.join(f'{t:.3f}' for t in cpus['local'])}; external "
+              f"{', '.join(f'{t:.3f}' for t in cpus['external'])})")
     return rows
 
 
