@@ -33,6 +33,7 @@ const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg), warned_applied_(false), have_moments_(false), list_stale_(true),
+      new_lists_(true),
       fix_moment_(0), fix_prev_(0), solved_step_(-1), prev_step_(-1), list_(0), pair_(0),
       last_iterations_(0),
       last_residual_(0.0), n_unconverged_(0), n_diverged_(0)
@@ -96,6 +97,7 @@ void FixMRMagnetize::init()
     fix_prev_ = static_cast<FixPropertyAtom *>(
         modify->find_fix_property(PREVIOUS_PROPERTY, "property/atom", "vector", 5, 0, style));
   solved_step_ = prev_step_ = -1;
+  new_lists_ = true;  // the group may have changed between runs
 
   pair_ = MR::dipole_pair(lmp);
   if (set_.local()) {
@@ -294,6 +296,7 @@ void FixMRMagnetize::solve_local()
   if (neighbor->ago == 0 || list_stale_) {
     neighbor->build_one(list_->index);
     list_stale_ = false;
+    new_lists_ = true;
   }
 
   if (set_.far_slab) check_film();
@@ -409,9 +412,10 @@ void FixMRMagnetize::solve_krylov()
     const MR::PartnerLists lists = {list_->inum, list_->ilist, list_->numneigh,
                                     list_->firstneigh, NEIGHMASK};
     tensors_.set_pairs(atoms, lists, atom->mask, groupbit, atom->nlocal,
-                       0.5 * pair_->cutoff_factor());
+                       atom->nlocal + atom->nghost, 0.5 * pair_->cutoff_factor(), new_lists_);
+    new_lists_ = false;
   }
-  std::vector<double> m;
+  std::vector<double> &m = krylov_m_;
   MR::pack_moments(g, fix_moment_->array_atom, m);
   // The warm start: the last solve's moments extrapolated from the solve before it (the
   // residual of the start then shrinks like the square of the step); the last solve's
@@ -427,7 +431,8 @@ void FixMRMagnetize::solve_krylov()
   const MR::LinearOperator T = [this](const MR::Vec &v, MR::Vec &y) { apply_T(v, y); };
   const MR::MomentSolve r = MR::solve_moments_krylov(g, set_.curve, set_.demag, st_.H,
                                                      set_.far_slab, set_.tolerance,
-                                                     set_.max_iter, T, dot, m);
+                                                     set_.max_iter, T, dot, m,
+                                                     &krylov_work_);
   last_iterations_ = r.applications;
   last_residual_ = r.residual;
   if (r.breakdown) {

@@ -52,6 +52,7 @@ class FixMRMagnetize : public Fix {
   double Hlast_[3]; // field the moments were last computed for
   bool have_moments_;
   bool list_stale_;    // mode local: reneighbored since the local list was built
+  bool new_lists_;     // solver krylov: the list was rebuilt since the table last saw it
 
   class FixPropertyAtom *fix_moment_;
   // solver krylov: each atom's record of the solve before the last (MR::warm_start_moments,
@@ -65,6 +66,8 @@ class FixMRMagnetize : public Fix {
   std::vector<double> newmom_;  // targets of the last sweep
   MR::AndersonMixer mixer_;     // solver anderson: its history (owned atoms, 3 per atom)
   MR::DipoleTensors tensors_;   // solver krylov: the pairs' field tensors of this solve
+  MR::NewtonKrylovWork krylov_work_;  // solver krylov: the solver's vectors, kept
+  std::vector<double> krylov_m_;      // and the moments being solved for
   int last_iterations_;
   double last_residual_;
   int n_unconverged_;

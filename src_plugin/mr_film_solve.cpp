@@ -97,7 +97,7 @@ int warm_start_moments(const GroupAtoms &g, double prev_step, double solved, dou
 MomentSolve solve_moments_krylov(const GroupAtoms &g, const MagnetizationCurve &curve,
                                  bool demag, const double *H, bool nonsymmetric, double tol,
                                  int max_apply, const LinearOperator &T, const DotProduct &dot,
-                                 Vec &m)
+                                 Vec &m, NewtonKrylovWork *work)
 {
   const int nlocal = g.nlocal, restart = 30;
   const double *radius = g.radius;
@@ -153,7 +153,7 @@ MomentSolve solve_moments_krylov(const GroupAtoms &g, const MagnetizationCurve &
     }
     moment_and_jacobian(curve, demag, radius[i], Hi, mi, J, &Mlast[i]);
   };
-  const NewtonKrylovResult r = newton_krylov(T, H0, gcurve, m, tol, max_apply, restart, dot);
+  const NewtonKrylovResult r = newton_krylov(T, H0, gcurve, m, tol, max_apply, restart, dot, work);
   out.applications = r.applications;
   out.residual = r.residual;
   out.converged = r.converged;

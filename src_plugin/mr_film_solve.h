@@ -85,10 +85,11 @@ struct MomentSolve {
 // uniform field H0 with the dipole field T (field_operator): model linear by CG
 // (symmetric: no film) or GMRES (with a film), other curves by Newton-Krylov; atoms
 // outside the group keep m = 0. max_apply: field evaluations.
+// work (optional): Newton-Krylov's vectors, kept by a caller that solves every step.
 MomentSolve solve_moments_krylov(const GroupAtoms &g, const MagnetizationCurve &curve,
                                  bool demag, const double *H0, bool nonsymmetric, double tol,
                                  int max_apply, const LinearOperator &T, const DotProduct &dot,
-                                 Vec &m);
+                                 Vec &m, NewtonKrylovWork *work = nullptr);
 
 // solver jacobi / anderson: sweep() does one Jacobi sweep (mr_local_field.h) and returns the
 // largest change relative to the largest target, with that target in scale; apply() moves

@@ -118,7 +118,7 @@ struct GmresCycle {
 
 inline GmresCycle gmres_cycle(const LinearOperator &A, const Vec &r0, double beta, int k,
                               double target, int max_apply, const DotProduct &dot,
-                              const Vec *inv_diag, std::vector<Vec> &V)
+                              const Vec *inv_diag, std::vector<Vec> &V, Vec *wz = nullptr)
 {
   GmresCycle cyc;
   cyc.steps = 0;
@@ -131,7 +131,9 @@ inline GmresCycle gmres_cycle(const LinearOperator &A, const Vec &r0, double bet
   for (Vec &v : V) v.resize(n);
   if (!(beta > 0.0) || max_apply < 1) return cyc;
   std::vector<double> H((k + 1) * k, 0.0), cs(k), sn(k), g(k + 1, 0.0);
-  Vec w(n), z(n);
+  Vec w_own, z_own;  // the caller's (wz: two vectors kept between calls) or these
+  Vec &w = wz ? wz[0] : w_own, &z = wz ? wz[1] : z_own;
+  w.resize(n), z.resize(n);
   for (size_t q = 0; q < n; ++q) V[0][q] = r0[q] / beta;
   g[0] = beta;
   int j = 0;
@@ -237,19 +239,33 @@ struct NewtonKrylovResult {
 // and the field of every point m + lambda dm is H + lambda T dm: the backtracking line
 // search on the residual costs no field evaluation, and a Newton step costs exactly its
 // GMRES steps. m is the warm start; a converged start costs one field evaluation.
-// Stops at res <= tol or after max_apply evaluations.
+// Stops at res <= tol or after max_apply evaluations. work (optional): the vectors, kept
+// by a caller that solves every step (a solve's ~1 MB then is not allocated, faulted in and
+// zeroed each time).
+struct NewtonKrylovWork {
+  Vec H, g, D, R, rhs, dm, Tdm, mt, Ht, gt, Dt, Rt, wz[2];
+  std::vector<Vec> V, TV;  // TV grows with the cycle's steps, like V
+};
+
 inline NewtonKrylovResult newton_krylov(const LinearOperator &T, const Vec &H0,
                                         const MomentCurve &curve, Vec &m, double tol,
-                                        int max_apply, int restart, const DotProduct &dot)
+                                        int max_apply, int restart, const DotProduct &dot,
+                                        NewtonKrylovWork *work = nullptr)
 {
   NewtonKrylovResult res;
   const size_t n = H0.size();
   const int np = (int)(n / 3);
   if (restart < 1) restart = 1;
   m.resize(n, 0.0);
-  Vec H(n), g(n), D(9 * np), R(n), rhs(n), dm(n), Tdm(n), mt(n), Ht(n), gt(n), Dt(9 * np),
-      Rt(n);
-  std::vector<Vec> V, TV;  // TV grows with the cycle's steps, like V
+  NewtonKrylovWork own;
+  NewtonKrylovWork &w = work ? *work : own;
+  // every entry is written before it is read (dm, Tdm cleared per step)
+  for (Vec *v : {&w.H, &w.g, &w.R, &w.rhs, &w.dm, &w.Tdm, &w.mt, &w.Ht, &w.gt, &w.Rt})
+    v->resize(n);
+  w.D.resize(9 * np), w.Dt.resize(9 * np);
+  Vec &H = w.H, &g = w.g, &D = w.D, &R = w.R, &rhs = w.rhs, &dm = w.dm, &Tdm = w.Tdm;
+  Vec &mt = w.mt, &Ht = w.Ht, &gt = w.gt, &Dt = w.Dt, &Rt = w.Rt;
+  std::vector<Vec> &V = w.V, &TV = w.TV;
   T(m, H);
   ++res.applications;
   for (size_t k = 0; k < n; ++k) H[k] += H0[k];
@@ -279,7 +295,7 @@ inline NewtonKrylovResult newton_krylov(const LinearOperator &T, const Vec &H0,
     const double forcing = std::fmax(std::fmin(0.1, res.residual), 0.3 * tol / res.residual);
     ncall = 0;
     const GmresCycle cyc = gmres_cycle(J, rhs, r0, restart, forcing * r0,
-                                       max_apply - res.applications, dot, nullptr, V);
+                                       max_apply - res.applications, dot, nullptr, V, w.wz);
     res.applications += cyc.steps;
     if (cyc.steps == 0) break;
     ++res.newton_steps;

@@ -79,48 +79,81 @@ void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
 }
 
 void DipoleTensors::set_pairs(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
-                              int groupbit, int nlocal, double half_cutf)
+                              int groupbit, int nlocal, int nall, double half_cutf,
+                              bool new_lists)
 {
-  a_ = a, l_ = l, mask_ = mask, groupbit_ = groupbit, nlocal_ = nlocal, half_cutf_ = half_cutf;
+  a_ = a, l_ = l, mask_ = mask, groupbit_ = groupbit, nlocal_ = nlocal, nall_ = nall;
+  half_cutf_ = half_cutf;
+  relist_ = relist_ || new_lists;
   pending_ = true;
 }
 
-// The table from the views of set_pairs, adding the field of mom into H on the way.
+// The partners of the table's rows from the full lists: every group atom of the lists, its
+// partners without those of two owned group atoms stored in the other's row (half the
+// entries; the lists change only on reneighboring, so this runs then, not every solve).
+void DipoleTensors::filter_lists()
+{
+  const PartnerLists &l = l_;
+  fi_.clear(), fstart_.assign(1, 0), fj_.clear();
+  for (int ii = 0; ii < l.inum; ++ii) {
+    const int i = l.ilist[ii];
+    if (!(mask_[i] & groupbit_)) continue;
+    const int *jlist = l.firstneigh[i];
+    for (int jj = 0; jj < l.numneigh[i]; ++jj) {
+      const int j = jlist[jj] & l.neighmask;
+      if (j < i && j < nlocal_ && (mask_[j] & groupbit_)) continue;  // stored in j's row
+      fj_.push_back(j);
+    }
+    fi_.push_back(i);
+    fstart_.push_back((int)fj_.size());
+  }
+  relist_ = false;
+}
+
+// The table from the views of set_pairs, adding the field of mom into H on the way. The
+// positions are packed first (one load per partner instead of three through pointers), and
+// a pair outside contact takes its 1/r^3 from 1/r (one division per pair).
 void DipoleTensors::build(double *const *mom, double *H)
 {
   const DipoleAtoms &a = a_;
-  const PartnerLists &l = l_;
   const int *mask = mask_, groupbit = groupbit_, nlocal = nlocal_;
-  const double half_cutf = half_cutf_;
+  const double half_cutf = half_cutf_, k4pi = 1.0 / (4.0 * PI);
   pending_ = false;
-  size_t slots = 0;
-  for (int ii = 0; ii < l.inum; ++ii)
-    if (mask[l.ilist[ii]] & groupbit) slots += l.numneigh[l.ilist[ii]];
-  if (j_.size() < slots) j_.resize(slots), g_.resize(4 * slots);
+  if (relist_) filter_lists();
+  xs_.resize(4 * (size_t)nall_);
+  for (int j = 0; j < nall_; ++j) {
+    const double *xj = a.x[j];
+    const bool owned = j < nlocal && (mask[j] & groupbit);
+    double *p = &xs_[4 * j];
+    p[0] = xj[0], p[1] = xj[1], p[2] = xj[2], p[3] = owned ? -a.radius[j] : a.radius[j];
+  }
+  if (j_.size() < fj_.size()) j_.resize(fj_.size()), g_.resize(4 * fj_.size());
   rows_.clear();
   int np = 0;
-  for (int ii = 0; ii < l.inum; ++ii) {
-    const int i = l.ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
-    const int *jlist = l.firstneigh[i];
-    const int nj = l.numneigh[i];
+  for (size_t r = 0; r < fi_.size(); ++r) {
+    const int i = fi_[r];
+    const int *jlist = &fj_[0] + fstart_[r];
+    const int nj = fstart_[r + 1] - fstart_[r];
     if ((int)one_j_.size() < nj) one_j_.resize(nj), one_g_.resize(4 * nj);
     const int row[3] = {i, np, 0};
     int none = 0;
     double Hi[3] = {0.0, 0.0, 0.0};
+    const double *xi = &xs_[4 * i];
+    const double Ri = std::fabs(xi[3]);
     for (int jj = 0; jj < nj; ++jj) {
-      const int j = jlist[jj] & l.neighmask;
-      const bool both = j < nlocal && (mask[j] & groupbit);
-      if (both && j < i) continue;  // stored in j's row
-      double del[3], rsq, sigma;
-      if (!in_reach(a, i, j, half_cutf, del, rsq, sigma)) continue;
-      // add_dipole_H's terms
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double reval = r > sigma ? r : sigma;
+      const int j = jlist[jj];
+      const double *xj = &xs_[4 * j];
+      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+      const double rsq = dot3(del, del);
+      const double sigma = Ri + std::fabs(xj[3]), rc = half_cutf * sigma;
+      if (!(rsq < rc * rc && rsq != 0.0)) continue;  // in_reach
+      // add_dipole_H's terms, the guard r_eval = max(r, sigma)
+      const double rinv = 1.0 / std::sqrt(rsq);
+      const double ie = rsq > sigma * sigma ? rinv : 1.0 / sigma;
+      const bool both = std::signbit(xj[3]);  // two owned group atoms (R = -0 too)
       double *g = both ? &g_[4 * np] : &one_g_[4 * none];
       g[0] = del[0] * rinv, g[1] = del[1] * rinv, g[2] = del[2] * rinv;
-      g[3] = 1.0 / (4.0 * PI * reval * reval * reval);
+      g[3] = k4pi * (ie * ie * ie);
       add_pair_field(g, mom[j], Hi);  // the first evaluation on the way
       if (both) {
         add_pair_field(g, mom[i], H + 3 * j);

@@ -56,13 +56,15 @@ void local_targets(const DipoleAtoms &a, const PartnerLists &l, const int *mask,
 // that is a ghost or outside the group adds to the row's atom only (its owner, or the atom
 // itself, gets the other half). add_field(mom, H) adds to H (3 per atom index) at every
 // group atom of the lists what local_field adds (H0 = 0), to round-off (the same terms
-// summed in another order). set_pairs names the atoms and lists (views that must stay valid
-// until the next add_field); that add_field builds the table in the same pass (the solve's
-// first field evaluation), the later ones reuse it.
+// summed in another order). set_pairs names the atoms (indices below nall: owned and ghosts)
+// and lists (views that must stay valid until the next add_field); that add_field builds the
+// table in the same pass (the solve's first field evaluation), the later ones reuse it.
+// new_lists: the lists, nlocal or the group changed since the last set_pairs (the first
+// call always counts as such); otherwise the rows' partners are taken from then.
 class DipoleTensors {
  public:
   void set_pairs(const DipoleAtoms &a, const PartnerLists &l, const int *mask, int groupbit,
-                 int nlocal, double half_cutf);
+                 int nlocal, int nall, double half_cutf, bool new_lists = true);
   void add_field(double *const *mom, double *H);
   int pairs() const { return npairs_; }
 
@@ -72,14 +74,18 @@ class DipoleTensors {
   std::vector<int> rows_;
   std::vector<int> j_, one_j_;     // the partner j and e (3), p of each pair; one_j_, one_g_:
   std::vector<double> g_, one_g_;  // a row's one-sided pairs while it is built
+  std::vector<double> xs_;  // build: x y z R of every atom, R < 0 for owned group atoms
+  std::vector<int> fi_, fstart_, fj_;  // the rows' atoms and partners (filter_lists)
+  bool relist_ = true;
   int npairs_ = 0;
   bool pending_ = false;    // set_pairs called: build at the next add_field
   DipoleAtoms a_ = {0, 0, 0};
   PartnerLists l_ = {0, 0, 0, 0, 0};
   const int *mask_ = 0;
-  int groupbit_ = 0, nlocal_ = 0;
+  int groupbit_ = 0, nlocal_ = 0, nall_ = 0;
   double half_cutf_ = 0.0;
   void build(double *const *mom, double *H);
+  void filter_lists();
 };
 
 }  // namespace MR

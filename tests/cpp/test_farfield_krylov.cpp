@@ -525,6 +525,22 @@ TEST(NewtonKrylov, ThreeDomainDemagMatchesFixedPoint)
     // a converged start: one evaluation
     const MR::NewtonKrylovResult again = MR::newton_krylov(Top, H1, g, m, 1e-6, 400, 30, DOT);
     EXPECT_EQ(again.applications, 1) << "start residual " << w.residual << " -> " << again.residual;
+    // the vectors kept in a work struct, used by a solve of another size in between: the
+    // same iterates bit for bit
+    MR::NewtonKrylovWork work;
+    Vec small(6, 0.0), Hs(H0.begin(), H0.begin() + 6);
+    const MR::LinearOperator Tsmall = [](const Vec &v, Vec &y) { y.assign(v.size(), 0.0); };
+    MR::newton_krylov(Tsmall, Hs, g, small, 1e-12, 400, 30, DOT, &work);
+    Vec mw(n3, 0.0), mo(n3, 0.0);
+    for (int pass = 0; pass < 2; ++pass) {
+      const MR::NewtonKrylovResult a = MR::newton_krylov(Top, H0, g, mw, 1e-12, 400, 30, DOT,
+                                                         &work);
+      const MR::NewtonKrylovResult b = MR::newton_krylov(Top, H0, g, mo, 1e-12, 400, 30, DOT);
+      EXPECT_EQ(a.applications, b.applications);
+      EXPECT_EQ(mw, mo);
+      for (double &v : mw) v *= 0.99;  // another start for the second pass
+      mo = mw;
+    }
   }
 }
 

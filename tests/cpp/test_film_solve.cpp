@@ -141,7 +141,7 @@ MR::MomentSolve solve(Cluster &c, const MR::MagnetizationCurve &curve, bool dema
 {
   const MR::GlobalSum sum = [](double v) { return v; };
   MR::DipoleTensors t;
-  t.set_pairs(c.atoms(), c.lists(), &c.mask[0], 1, c.n, HALF_CUTF);
+  t.set_pairs(c.atoms(), c.lists(), &c.mask[0], 1, c.n, c.n, HALF_CUTF);
   const MR::LinearOperator T = [&](const MR::Vec &v, MR::Vec &y) {
     MR::unpack_moments(c.group(), v, &c.mom[0]);
     MR::field_operator(t, &c.mom[0], c.group(), f, sum, v, y);

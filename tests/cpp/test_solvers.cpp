@@ -146,7 +146,7 @@ TEST(DipoleTensors, AddFieldIsTheLocalFieldSum)
   const MR::DipoleAtoms a = {&x[0], &R[0], &mom[0]};
   const MR::PartnerLists l = {nlocal, &ilist[0], &numneigh[0], &firstneigh[0], ~0};
   MR::DipoleTensors t;
-  t.set_pairs(a, l, &mask[0], 1, nlocal, 3.0);
+  t.set_pairs(a, l, &mask[0], 1, nlocal, n, 3.0);
   std::vector<double> H(3 * nlocal, 0.0), H2(3 * nlocal, 0.0);
   t.add_field(&mom[0], &H[0]);   // builds the table on the way
   t.add_field(&mom[0], &H2[0]);  // the table
@@ -181,6 +181,44 @@ TEST(DipoleTensors, AddFieldIsTheLocalFieldSum)
     MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
     for (int k = 0; k < 3; ++k)
       EXPECT_LE(std::fabs(H3[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
+  }  // moved atoms, the same lists (new_lists false: the rows' partners are kept, the
+  // geometry is new): pairs leave and enter the cutoff sphere
+  for (int q = 0; q < 3 * n; ++q) xs[q] += 1.5e-6 * (uni() - 0.5);
+  t.set_pairs(a, l, &mask[0], 1, nlocal, n, 3.0, false);
+  std::vector<double> H4(3 * nlocal, 0.0);
+  t.add_field(&mom[0], &H4[0]);
+  for (int i = 0; i < nlocal; ++i) {
+    if (!mask[i]) continue;
+    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LE(std::fabs(H4[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
+  }
+  // other lists, new_lists true refilters: a pair of owned group atoms in reach dropped from
+  // both lists (each list's entries reordered so that the partner is last, then cut)
+  int pi = -1, pj = -1;
+  for (int i = 0; i < nlocal && pi < 0; ++i)
+    for (int j = i + 1; j < nlocal && pi < 0; ++j) {
+      const double d[3] = {xs[3 * i] - xs[3 * j], xs[3 * i + 1] - xs[3 * j + 1],
+                           xs[3 * i + 2] - xs[3 * j + 2]};
+      if (mask[i] && mask[j] && MR::dot3(d, d) < 9.0 * (R[i] + R[j]) * (R[i] + R[j]))
+        pi = i, pj = j;
+    }
+  ASSERT_GE(pi, 0);
+  for (int side = 0; side < 2; ++side) {
+    const int i = side ? pj : pi, j = side ? pi : pj;
+    int *li = firstneigh[i];
+    for (int k = 0; k < numneigh[i]; ++k)
+      if (li[k] == j) std::swap(li[k], li[numneigh[i] - 1]);
+    --numneigh[i];
+  }
+  t.set_pairs(a, l, &mask[0], 1, nlocal, n, 3.0, true);
+  std::vector<double> H5(3 * nlocal, 0.0);
+  t.add_field(&mom[0], &H5[0]);
+  for (int i = 0; i < nlocal; ++i) {
+    if (!mask[i]) continue;
+    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LE(std::fabs(H5[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
   }
 }
 
