@@ -234,8 +234,10 @@ struct NewtonKrylovResult {
 // Newton-Krylov for m = g(H0 + T m), g the curve of every particle (3 components each).
 // T is applied matrix-free; the Newton system (I - D T) dm = -(m - g), D the particles'
 // 3x3 Jacobians, is solved by one GMRES cycle of at most `restart` steps to the relative
-// tolerance max(min(0.1, res), 0.3 tol / res) (inexact Newton: no further than the
-// Newton step needs). The cycle's images T V_i are kept, so T dm is their combination
+// tolerance max(min(0.1, res), 0.6 tol / res) (inexact Newton: no further than the
+// Newton step needs; near the tolerance a step that ends at ~0.6 tol, not ~0.3 tol: on the
+// paper's cell 1.66 instead of 1.99 warm evaluations per step at 0.01 T, 3.05 instead of 3.38
+// at 0.2 T). The cycle's images T V_i are kept, so T dm is their combination
 // and the field of every point m + lambda dm is H + lambda T dm: the backtracking line
 // search on the residual costs no field evaluation, and a Newton step costs exactly its
 // GMRES steps. m is the warm start; a converged start costs one field evaluation.
@@ -292,7 +294,7 @@ inline NewtonKrylovResult newton_krylov(const LinearOperator &T, const Vec &H0,
   while (!(res.residual <= tol) && res.applications < max_apply) {
     for (size_t k = 0; k < n; ++k) rhs[k] = -R[k];
     const double r0 = std::sqrt(dot(R, R));
-    const double forcing = std::fmax(std::fmin(0.1, res.residual), 0.3 * tol / res.residual);
+    const double forcing = std::fmax(std::fmin(0.1, res.residual), 0.6 * tol / res.residual);
     ncall = 0;
     const GmresCycle cyc = gmres_cycle(J, rhs, r0, restart, forcing * r0,
                                        max_apply - res.applications, dot, nullptr, V, w.wz);
