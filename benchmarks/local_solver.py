@@ -4,6 +4,7 @@
 deck in.shear_cell (the counts do not depend on the machine's load).
 
     MR_LIGGGHTS=build/liggghts-mr .venv/bin/python benchmarks/local_solver.py [--steps 20]
+                                                                  [--cases 5,7]
 
 Prints, per case, the sweeps (f_mag[1]) and the residual (f_mag[2]) every 5 steps and the
 loop time.
@@ -113,6 +114,7 @@ def main():
     ap.add_argument("--steps", type=int, default=None, help="20 (cases), 1000 (--targets)")
     ap.add_argument("--workdir", default="/tmp/mr-bench-local")
     ap.add_argument("--targets", action="store_true", help="the issue-13 solver targets")
+    ap.add_argument("--cases", default="", help="indices of CASES to run (default: all)")
     ap.add_argument("--reps", type=int, default=3, help="--targets: interleaved repetitions")
     ap.add_argument("--fields", default=f"{mb.H_PAPER!r},{20 * mb.H_PAPER!r}",
                     help="--targets: applied fields (A/m), comma-separated")
@@ -130,9 +132,12 @@ def main():
         return
     a.steps = a.steps or 20
     for k, case in enumerate(CASES):
+        if a.cases and str(k) not in a.cases.split(","):
+            continue
         v = mb.shear_cell(a.steps, magnetism="local", nthermo=5, extra=thermo, **case)
         wall, out, log = mb.run(mb.LIGGGHTS, mb.DECK, wd / f"case{k}", variables=v)
-        rows = re.findall(r"^\s+(\d+)\s+(\S+)\s+(\S+)\s+(\S+)\s*$", out, re.M)
+        num = r"([-+.\deE]+)"   # thermo rows only (the deck's other output has words)
+        rows = re.findall(rf"^\s+(\d+)\s+{num}\s+{num}\s+{num}\s*$", out, re.M)
         label = " ".join(f"{key} {val}" for key, val in case.items())
         print(f"{label}: loop {mb.parse_log(log)['loop']:.3f} s")
         for step, sweeps, res, bad in rows:

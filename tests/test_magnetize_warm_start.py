@@ -6,7 +6,7 @@
   cold solve (from the external-field moments) at the same positions within it;
 - the extrapolated start saves field evaluations (the start from the last moments, the
   binary before the change: 4.09 per step and no step with a single evaluation; this one
-  1.90, 207 of 400 steps with one);
+  1.91, 184 of 400 steps with one);
 - each atom's record of the previous solve moves with the atom: with the atoms sorted in
   memory at every reneighboring, and under mpirun -np 2 (the columns near x = 0 and the
   periodic faces cross between the ranks), every step takes the same field evaluations and
