@@ -56,8 +56,9 @@ class FixMRMagnetize : public Fix {
 
   class FixPropertyAtom *fix_moment_;
   // solver krylov: each atom's record of the solve before the last (MR::warm_start_moments,
-  // 5 per atom, migrating with the atom) for the extrapolated warm start; the steps of the last solve
-  // and of these records (-1: none; a run starts without, from the external-field moments)
+  // 5 per atom, migrating with the atom) for the extrapolated warm start; the steps of the
+  // last solve and of these records (-1: none; a run starts without, from the external-field
+  // moments)
   class FixPropertyAtom *fix_prev_;
   bigint solved_step_, prev_step_;
   class NeighList *list_;

@@ -174,25 +174,23 @@ TEST(DipoleTensors, AddFieldIsTheLocalFieldSum)
   EXPECT_LT(t.pairs(), in_reach);
   // other moments, the same table
   for (int q = 0; q < 3 * n; ++q) ms[q] *= q % 2 ? -0.5 : 2.0;
-  std::vector<double> H3(3 * nlocal, 0.0);
-  t.add_field(&mom[0], &H3[0]);
-  for (int i = 0; i < nlocal; ++i) {
-    if (!mask[i]) continue;
-    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
-    for (int k = 0; k < 3; ++k)
-      EXPECT_LE(std::fabs(H3[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
-  }  // moved atoms, the same lists (new_lists false: the rows' partners are kept, the
+  // add_field of the current moments against local_field's sum over the current lists
+  const auto expect_the_sum = [&](const char *what) {
+    std::vector<double> Hq(3 * nlocal, 0.0);
+    t.add_field(&mom[0], &Hq[0]);
+    for (int i = 0; i < nlocal; ++i) {
+      if (!mask[i]) continue;
+      MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_LE(std::fabs(Hq[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << what << " " << i;
+    }
+  };
+  expect_the_sum("other moments");
+  // moved atoms, the same lists (new_lists false: the rows' partners are kept, the
   // geometry is new): pairs leave and enter the cutoff sphere
   for (int q = 0; q < 3 * n; ++q) xs[q] += 1.5e-6 * (uni() - 0.5);
   t.set_pairs(a, l, &mask[0], 1, nlocal, n, 3.0, false);
-  std::vector<double> H4(3 * nlocal, 0.0);
-  t.add_field(&mom[0], &H4[0]);
-  for (int i = 0; i < nlocal; ++i) {
-    if (!mask[i]) continue;
-    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
-    for (int k = 0; k < 3; ++k)
-      EXPECT_LE(std::fabs(H4[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
-  }
+  expect_the_sum("moved atoms");
   // other lists, new_lists true refilters: a pair of owned group atoms in reach dropped from
   // both lists (each list's entries reordered so that the partner is last, then cut)
   int pi = -1, pj = -1;
@@ -212,14 +210,7 @@ TEST(DipoleTensors, AddFieldIsTheLocalFieldSum)
     --numneigh[i];
   }
   t.set_pairs(a, l, &mask[0], 1, nlocal, n, 3.0, true);
-  std::vector<double> H5(3 * nlocal, 0.0);
-  t.add_field(&mom[0], &H5[0]);
-  for (int i = 0; i < nlocal; ++i) {
-    if (!mask[i]) continue;
-    MR::local_field(a, i, firstneigh[i], numneigh[i], ~0, 3.0, zero, &want[3 * i]);
-    for (int k = 0; k < 3; ++k)
-      EXPECT_LE(std::fabs(H5[3 * i + k] - want[3 * i + k]), 2e-13 * hmax) << i;
-  }
+  expect_the_sum("other lists");
 }
 
 // ---------------------------------------------------------------- least squares
