@@ -6,6 +6,11 @@
 #include <cstring>
 #include <vector>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#define MR_AVX512_GATHER 1
+#endif
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -293,6 +298,10 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
                                          MR_C(C_ALJ), MR_C(C_R), g_min};
     MR::LubricationCoeffs c;
     MR::lubrication_coeffs(p, r * inv, -MR::log_positive(xe), c);
+    // keep is 0 or 1: scaling the three resistances by it zeroes all outputs of a pair of
+    // the shell and leaves the others' bits as they are (6 multiplications fewer than
+    // scaling the nine outputs)
+    c.cn *= keep, c.ct *= keep, c.kr *= keep;
     // v_j - v_i and v_i - v_j are all the kernel takes of the velocities: with v_i = 0 and
     // v_j = dv = v_j - v_i they come out exactly the same
     const double vi[3] = {0.0, 0.0, 0.0};
@@ -302,7 +311,7 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
     double Fi[3], Ti[3], Tj[3];
     MR::lubrication_pair(c, nv, vi, vj, wi, wj, Fi, Ti, Tj);
     for (int q = 0; q < 3; ++q)
-      MR_B(F0 + q) = keep * Fi[q], MR_B(TI0 + q) = keep * Ti[q], MR_B(TJ0 + q) = keep * Tj[q];
+      MR_B(F0 + q) = Fi[q], MR_B(TI0 + q) = Ti[q], MR_B(TJ0 + q) = Tj[q];
   }
 #undef MR_C
 #undef MR_B
@@ -321,7 +330,78 @@ MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g
 {
   pair_forces<false>(C, B, n, g_min);
 }
+
+// The global virial of a block of n pairs (n a multiple of 8; pairs beyond the block's
+// own have zero forces): sum of W_k del_k F_k in 8 partial sums per component (acc[c][l],
+// lane l), a loop that GCC vectorizes (a single sum would not be: no reassociation).
+// W_k: 1, or 1/2 for a pair with a ghost whose owner is on another rank (newton off).
+MR_CLONES void block_virial(const double *B, const double *W, int n, double (*acc)[8])
+{
+  for (int k0 = 0; k0 < n; k0 += 8)
+    for (int l = 0; l < 8; ++l) {
+      const int k = k0 + l;
+      const double d0 = W[k] * B[D0 * NB + k], d1 = W[k] * B[D1 * NB + k],
+                   d2 = W[k] * B[D2 * NB + k];
+      const double f0 = B[F0 * NB + k], f1 = B[F1 * NB + k], f2 = B[F2 * NB + k];
+      acc[0][l] += d0 * f0, acc[1][l] += d1 * f1, acc[2][l] += d2 * f2;
+      acc[3][l] += d0 * f1, acc[4][l] += d0 * f2, acc[5][l] += d1 * f2;
+    }
+}
 #pragma GCC pop_options
+
+// The gather of a block: del = x_i - x_j, dv = v_j - v_i, w_i, w_j of pairs [0, n) into B,
+// for whole groups of 8 pairs (the indices past n must be valid atoms). AVX-512 gathers
+// where the CPU has them (18 gathers per 8 pairs instead of 144 scalar loads and 96
+// stores); the same subtractions, so the same bits, as the scalar loop.
+void gather_scalar(const int *bi, const int *bj, const double *x, const double *v,
+                   const double *w, double *B, int n)
+{
+  for (int k = 0; k < n; ++k) {
+    const int i = bi[k], j = bj[k];
+    for (int q = 0; q < 3; ++q) {
+      B[(D0 + q) * NB + k] = x[3 * i + q] - x[3 * j + q];
+      B[(DV0 + q) * NB + k] = v[3 * j + q] - v[3 * i + q];
+      B[(WI0 + q) * NB + k] = w[3 * i + q], B[(WJ0 + q) * NB + k] = w[3 * j + q];
+    }
+  }
+}
+#ifdef MR_AVX512_GATHER
+__attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *bj,
+                                                      const double *x, const double *v,
+                                                      const double *w, double *B, int n)
+{
+  for (int k = 0; k < n; k += 8) {
+    __m256i ii = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(bi + k));
+    __m256i jj = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(bj + k));
+    ii = _mm256_add_epi32(ii, _mm256_add_epi32(ii, ii));  // 3 i: x[i][q] = x0[3 i + q]
+    jj = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));
+    // (the masked form with all lanes set: GCC 12 warns about the unmasked one's undefined
+    // pass-through operand)
+#define MR_GATHER(idx, base) _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8)
+    const __m512d zero = _mm512_setzero_pd();
+    for (int q = 0; q < 3; ++q) {
+      const __m512d xi = MR_GATHER(ii, x + q);
+      const __m512d xj = MR_GATHER(jj, x + q);
+      _mm512_storeu_pd(B + (D0 + q) * NB + k, _mm512_sub_pd(xi, xj));
+      const __m512d vi = MR_GATHER(ii, v + q);
+      const __m512d vj = MR_GATHER(jj, v + q);
+      _mm512_storeu_pd(B + (DV0 + q) * NB + k, _mm512_sub_pd(vj, vi));
+      _mm512_storeu_pd(B + (WI0 + q) * NB + k, MR_GATHER(ii, w + q));
+      _mm512_storeu_pd(B + (WJ0 + q) * NB + k, MR_GATHER(jj, w + q));
+    }
+#undef MR_GATHER
+  }
+}
+#endif
+void gather(const int *bi, const int *bj, const double *x, const double *v, const double *w,
+            double *B, int n)
+{
+#ifdef MR_AVX512_GATHER
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (avx512) return gather_avx512(bi, bj, x, v, w, B, n);
+#endif
+  gather_scalar(bi, bj, x, v, w, B, n);
+}
 }  // namespace
 
 // Has a coordinate of an atom (owned or ghost) moved more than h = shell / (2 sqrt 3)
@@ -406,8 +486,16 @@ void PairMRLubrication::build_sublist()
     const int at = start[cls[k]]++;
     si[at] = subi_[k], sj[at] = subj_[k];
   }
+  // a block's gather runs over whole groups of 8: the indices past the end name atom 0
+  subi_.resize(m + 8), subj_.resize(m + 8);
   std::copy(si.begin(), si.end(), subi_.begin());
   std::copy(sj.begin(), sj.end(), subj_.begin());
+  std::fill(subi_.begin() + m, subi_.end(), 0), std::fill(subj_.begin() + m, subj_.end(), 0);
+  // the global virial's weight of each pair: 1/2 for a ghost j of newton off (its owner
+  // tallies the other half), padded to whole groups of 8
+  const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
+  subw_.assign(m + 8, 0.0);
+  for (int k = 0; k < m; ++k) subw_[k] = (newton_pair || subj_[k] < nlocal) ? 1.0 : 0.5;
   // the pairs of no class, the last segment: constants per pair (prefactors computed once
   // per run of equal radii)
   const int k0 = (!segs_.empty() && segs_.back().cls == other) ? segs_.back().begin : m;
@@ -447,45 +535,49 @@ void PairMRLubrication::compute(int eflag, int vflag)
   if (static_cast<int>(blk_.size()) < NFIELD * NB) blk_.assign(NFIELD * NB, 0.0);
   double *B = blk_.data();
 
+  double vacc[6][8] = {};  // the global virial in 8 partial sums (block_virial)
+
   for (size_t sg = 0; sg < segs_.size(); ++sg) {
     const Segment &seg = segs_[sg];
     const bool uniform = seg.cls < nt1 * nt1;
     for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
-      const int n = seg.end - k0 < NB ? seg.end - k0 : NB;
+      const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
       const int *bi = &subi_[k0], *bj = &subj_[k0];
-      for (int k = 0; k < n; ++k) {
-        const int i = bi[k], j = bj[k];
-        for (int q = 0; q < 3; ++q) {
-          B[(D0 + q) * NB + k] = x[3 * i + q] - x[3 * j + q];
-          B[(DV0 + q) * NB + k] = v[3 * j + q] - v[3 * i + q];
-          B[(WI0 + q) * NB + k] = w[3 * i + q], B[(WJ0 + q) * NB + k] = w[3 * j + q];
-        }
-      }
+      gather(bi, bj, x, v, w, B, n8);
       if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min);
       else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n,
                                  s_.g_min);
+      if (vglobal) {
+        for (int k = n; k < n8; ++k) B[F0 * NB + k] = B[F1 * NB + k] = B[F2 * NB + k] = 0.0;
+        block_virial(B, &subw_[k0], n8, vacc);
+      }
+      // the force and torque of i are summed in registers over its consecutive pairs (the
+      // list is grouped by i), in the same order as adding them to f[i] one by one: the
+      // same bits
+      int ic = bi[0];
+      double acc[6] = {f[3 * ic], f[3 * ic + 1], f[3 * ic + 2],
+                       tq[3 * ic], tq[3 * ic + 1], tq[3 * ic + 2]};
       for (int k = 0; k < n; ++k) {
         const int i = bi[k], j = bj[k];
+        if (i != ic) {
+          for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
+          ic = i;
+          for (int q = 0; q < 3; ++q) acc[q] = f[3 * i + q], acc[3 + q] = tq[3 * i + q];
+        }
         const double Fi[3] = {B[F0 * NB + k], B[F1 * NB + k], B[F2 * NB + k]};
-        for (int q = 0; q < 3; ++q)
-          f[3 * i + q] += Fi[q], tq[3 * i + q] += B[(TI0 + q) * NB + k];
-        const bool jown = newton_pair || j < nlocal;
-        if (jown)
+        for (int q = 0; q < 3; ++q) acc[q] += Fi[q], acc[3 + q] += B[(TI0 + q) * NB + k];
+        if (newton_pair || j < nlocal)
           for (int q = 0; q < 3; ++q)
             f[3 * j + q] -= Fi[q], tq[3 * j + q] += B[(TJ0 + q) * NB + k];
-        const double del[3] = {B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]};
-        if (vglobal) {
-          const double wt = jown ? 1.0 : 0.5;
-          vir[0] += wt * del[0] * Fi[0], vir[1] += wt * del[1] * Fi[1];
-          vir[2] += wt * del[2] * Fi[2], vir[3] += wt * del[0] * Fi[1];
-          vir[4] += wt * del[0] * Fi[2], vir[5] += wt * del[1] * Fi[2];
-        } else if (vatom) {
-          ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2], del[0], del[1],
-                       del[2]);
-        }
+        if (vatom)
+          ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2],
+                       B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]);
       }
+      for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
     }
   }
+  for (int c = 0; c < 6; ++c)
+    for (int l = 0; l < 8; ++l) vir[c] += vacc[c][l];
   if (vglobal)
     for (int k = 0; k < 6; ++k) virial[k] += vir[k];
 }

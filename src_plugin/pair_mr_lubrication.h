@@ -49,7 +49,7 @@ class PairMRLubrication : public Pair {
     int begin, end, cls;  // pairs [begin, end) of the sub-list, all of class cls
   };
   std::vector<Segment> segs_;
-  std::vector<double> subc_, subx_, subrad_;
+  std::vector<double> subc_, subx_, subrad_, subw_;
   int nsub_, sub_nall_;
   bool sub_valid_;
   double sub_skin_;
