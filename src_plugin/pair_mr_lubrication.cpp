@@ -6,7 +6,8 @@
 #include <cstring>
 #include <vector>
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(MR_NO_AVX512_GATHER)
 #include <immintrin.h>
 #define MR_AVX512_GATHER 1
 #endif
@@ -466,7 +467,29 @@ void PairMRLubrication::build_sublist()
       m += (d0 * d0 + d1 * d1 + d2 * d2 < rc * rc) & set_i[type[j]];
     }
   }
-  nsub_ = m;
+  // Newton off: a pair across a periodic boundary whose two atoms are both owned here is in
+  // the list twice (i with o's image, o with i's image). The copy whose i has the smaller
+  // tag is kept and gives its j half to the owned o (subs_: the atom that takes j's force
+  // and torque, or -1 for a ghost owned elsewhere); with newton on, j itself.
+  const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
+  const bool by_tag = !newton_pair && atom->map_style && atom->tag_enable;
+  const int *tag = atom->tag;
+  subs_.resize(subi_.size());
+  int kept = 0;
+  for (int k = 0; k < m; ++k) {
+    const int i = subi_[k], j = subj_[k];
+    int js = j;
+    if (!newton_pair && j >= nlocal) {
+      js = -1;
+      const int o = by_tag ? atom->map(tag[j]) : -1;
+      if (o >= 0 && o < nlocal && o != i) {
+        if (tag[i] > tag[j]) continue;  // o's copy is kept
+        js = o;
+      }
+    }
+    subi_[kept] = i, subj_[kept] = j, subs_[kept] = js, ++kept;
+  }
+  m = nsub_ = kept;
   // a stable counting sort by class: ti * nt1 + tj when both types have one radius, else
   // nt1 * nt1 (constants per pair)
   const int nclass = nt1 * nt1 + 1, other = nt1 * nt1;
@@ -481,21 +504,21 @@ void PairMRLubrication::build_sublist()
     start[c + 1] += start[c];  // start[c]: the class's first pair
     if (start[c + 1] > start[c]) segs_.push_back(Segment{start[c], start[c + 1], c});
   }
-  std::vector<int> si(m), sj(m);
+  std::vector<int> si(m), sj(m), ss(m);
   for (int k = 0; k < m; ++k) {
     const int at = start[cls[k]]++;
-    si[at] = subi_[k], sj[at] = subj_[k];
+    si[at] = subi_[k], sj[at] = subj_[k], ss[at] = subs_[k];
   }
   // a block's gather runs over whole groups of 8: the indices past the end name atom 0
   subi_.resize(m + 8), subj_.resize(m + 8);
   std::copy(si.begin(), si.end(), subi_.begin());
   std::copy(sj.begin(), sj.end(), subj_.begin());
+  std::copy(ss.begin(), ss.end(), subs_.begin());
   std::fill(subi_.begin() + m, subi_.end(), 0), std::fill(subj_.begin() + m, subj_.end(), 0);
-  // the global virial's weight of each pair: 1/2 for a ghost j of newton off (its owner
-  // tallies the other half), padded to whole groups of 8
-  const int nlocal = atom->nlocal, newton_pair = force->newton_pair;
+  // the global virial's weight of each pair: 1/2 for a ghost j owned on another rank with
+  // newton off (that rank tallies the other half), padded to whole groups of 8
   subw_.assign(m + 8, 0.0);
-  for (int k = 0; k < m; ++k) subw_[k] = (newton_pair || subj_[k] < nlocal) ? 1.0 : 0.5;
+  for (int k = 0; k < m; ++k) subw_[k] = subs_[k] >= 0 ? 1.0 : 0.5;
   // the pairs of no class, the last segment: constants per pair (prefactors computed once
   // per run of equal radii)
   const int k0 = (!segs_.empty() && segs_.back().cls == other) ? segs_.back().begin : m;
@@ -542,7 +565,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
     const bool uniform = seg.cls < nt1 * nt1;
     for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
       const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
-      const int *bi = &subi_[k0], *bj = &subj_[k0];
+      const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
       gather(bi, bj, x, v, w, B, n8);
       if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min);
       else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n,
@@ -558,7 +581,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
       double acc[6] = {f[3 * ic], f[3 * ic + 1], f[3 * ic + 2],
                        tq[3 * ic], tq[3 * ic + 1], tq[3 * ic + 2]};
       for (int k = 0; k < n; ++k) {
-        const int i = bi[k], j = bj[k];
+        const int i = bi[k], js = bs[k];
         if (i != ic) {
           for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
           ic = i;
@@ -566,12 +589,12 @@ void PairMRLubrication::compute(int eflag, int vflag)
         }
         const double Fi[3] = {B[F0 * NB + k], B[F1 * NB + k], B[F2 * NB + k]};
         for (int q = 0; q < 3; ++q) acc[q] += Fi[q], acc[3 + q] += B[(TI0 + q) * NB + k];
-        if (newton_pair || j < nlocal)
+        if (js >= 0)
           for (int q = 0; q < 3; ++q)
-            f[3 * j + q] -= Fi[q], tq[3 * j + q] += B[(TJ0 + q) * NB + k];
+            f[3 * js + q] -= Fi[q], tq[3 * js + q] += B[(TJ0 + q) * NB + k];
         if (vatom)
-          ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1], Fi[2],
-                       B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]);
+          ev_tally_xyz(i, js >= 0 ? js : bj[k], nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1],
+                       Fi[2], B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]);
       }
       for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
     }

@@ -44,7 +44,7 @@ class PairMRLubrication : public Pair {
   // compute()'s pair list (.cpp): LIGGGHTS' pairs within the cutoff plus sub_skin_ grouped
   // by class, the constants of the pairs of no class (in blocks), and the positions and
   // radii of all atoms when it was built
-  std::vector<int> subi_, subj_;
+  std::vector<int> subi_, subj_, subs_;
   struct Segment {
     int begin, end, cls;  // pairs [begin, end) of the sub-list, all of class cls
   };

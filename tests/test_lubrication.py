@@ -103,14 +103,18 @@ PAIR_HYBRID = ("pair_style hybrid/overlay gran model hertz tangential history "
 
 
 def static_run(tmp_path, atoms, newton="off", pair=PAIR_ALONE, opts="", eta=ETA, np_=1,
-               boundary="f f f", extra=""):
+               boundary="f f f", extra="", peratom=True):
+    """peratom False: compute pressure without compute stress/atom (the pair then sums the
+    global virial itself instead of through ev_tally_xyz)."""
     s = granular_header(box=BOX, boundary=boundary, newton=newton)
     s += atoms_lines(atoms) + pair.format(eta=eta, opts=opts) + extra
-    s += ("compute t all temp\ncompute p all pressure t virial\n"
-          "compute sa all stress/atom virial\ncompute ssum all reduce sum "
-          "c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]\n"
-          "thermo_style custom step c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6] c_ssum[1] "
-          "c_ssum[2] c_ssum[3] c_ssum[4] c_ssum[5] c_ssum[6]\n"
+    s += "compute t all temp\ncompute p all pressure t virial\n"
+    cols = "c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]"
+    if peratom:
+        s += ("compute sa all stress/atom virial\ncompute ssum all reduce sum "
+              "c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]\n")
+        cols += " c_ssum[1] c_ssum[2] c_ssum[3] c_ssum[4] c_ssum[5] c_ssum[6]"
+    s += (f"thermo_style custom step {cols}\n"
           "thermo_modify format float %.17g\n"
           f"dump d all custom 1 dump.txt {COLS}\ndump_modify d format {FMT}\n"
           "timestep 1e-10\nrun 0\n")
@@ -160,6 +164,53 @@ def test_two_spheres_force_torque_virial(tmp_path, newton, hybrid, seed, a2, xi,
     ws = np.max(np.abs(Wv))
     assert np.max(np.abs(p * V - Wv)) <= 1e-9 * ws, (p * V, Wv)
     assert np.max(np.abs(-s - Wv)) <= 1e-9 * ws, (s, Wv)
+
+
+@pytest.mark.parametrize("newton", ["off", "on"])
+@pytest.mark.parametrize("seed,a2,xi,across", [(6, 2.5e-6, 0.02, False), (7, 2e-6, 0.1, True)])
+def test_global_virial_without_per_atom(tmp_path, newton, seed, a2, xi, across):
+    """compute pressure alone: the pair's own (vectorized) global virial sum, against the pair
+    sum r_ij F_ij; across the periodic x boundary with newton off the pair is computed once
+    for both owned atoms and must count fully."""
+    atoms = two_spheres(seed, a2, xi, across)
+    run, fr = static_run(tmp_path, atoms, newton=newton, boundary="p f f" if across else "f f f",
+                         peratom=False)
+    x, v, w = arr(fr, "x y z"), arr(fr, "vx vy vz"), arr(fr, "omegax omegay omegaz")
+    if across:
+        x[1, 0] += BOX[1] - BOX[0]
+    F, _, _ = pair_ref(x[0], x[1], fr["radius"][0], fr["radius"][1], v[0], v[1], w[0], w[1])
+    W = np.outer(x[0] - x[1], F)
+    Wv = np.array([W[0, 0], W[1, 1], W[2, 2], W[0, 1], W[0, 2], W[1, 2]])
+    V = np.prod([BOX[1] - BOX[0], BOX[3] - BOX[2], BOX[5] - BOX[4]])
+    th = run.thermo()
+    p = np.array([th[f"p[{k}]"][0] for k in range(1, 7)])
+    assert np.max(np.abs(p * V - Wv)) <= 1e-9 * np.max(np.abs(Wv)), (p * V, Wv)
+
+
+def random_spheres(n, seed, gap=4.3e-6):
+    """n spheres of radius 2 um, centres more than gap apart, random velocities."""
+    rng = np.random.default_rng(seed)
+    pts = []
+    while len(pts) < n:
+        p = rng.uniform([-18e-6, -18e-6, -18e-6], [18e-6, 18e-6, 18e-6])
+        if all(np.linalg.norm(p - q) > gap for q in pts):
+            pts.append(p)
+    return [dict(x=p, R=2e-6, v=rng.normal(size=3) * 0.01, w=rng.normal(size=3) * 1e3)
+            for p in pts]
+
+
+def test_global_virial_many_pairs(tmp_path):
+    """Many pairs (periodic x and y, pairs across both boundaries, several blocks' lanes):
+    the pair's own global virial sum equals the one through ev_tally_xyz (compute
+    stress/atom present) to round-off."""
+    atoms = random_spheres(80, 8, gap=4.1e-6)
+    p = {}
+    for peratom in (False, True):
+        run, _ = static_run(tmp_path / str(peratom), atoms, boundary="p p f", peratom=peratom)
+        th = run.thermo()
+        p[peratom] = np.array([th[f"p[{k}]"][0] for k in range(1, 7)])
+    assert np.max(np.abs(p[False])) > 0
+    assert np.max(np.abs(p[False] - p[True])) <= 1e-12 * np.max(np.abs(p[True])), p
 
 
 def test_beyond_cutoff_gap_no_force(tmp_path):
@@ -264,14 +315,7 @@ def test_squeeze_approach_follows_ode(tmp_path):
 def test_np1_equals_np2(tmp_path, have_mpirun):
     if not have_mpirun:
         pytest.skip("mpirun not available")
-    rng = np.random.default_rng(7)
-    pts = []
-    while len(pts) < 60:
-        p = rng.uniform([-18e-6, -18e-6, -18e-6], [18e-6, 18e-6, 18e-6])
-        if all(np.linalg.norm(p - q) > 4.3e-6 for q in pts):
-            pts.append(p)
-    atoms = [dict(x=p, R=2e-6, v=rng.normal(size=3) * 0.01, w=rng.normal(size=3) * 1e3)
-             for p in pts]
+    atoms = random_spheres(60, 7)
     out = {}
     for np_ in (1, 2):
         d = tmp_path / f"np{np_}"
