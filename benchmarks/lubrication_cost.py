@@ -2,7 +2,7 @@
 """What pair_style mr/lubrication costs on the paper's shear cell, side by side in one run.
 
     python benchmarks/lubrication_cost.py [NAME=BINARY ...] [--fields off,on] [--steps 3000]
-        [--reps 3] [--out /tmp/mr-bench-lub]
+        [--reps 3] [--cpu] [--out /tmp/mr-bench-lub]
 
 The real deck, input_decks/in.shear_cell, at its defaults (water, V 0.488 m/s, y walls,
 phi 0.28, dt 2e-10 s, serial), for each build (default: this tree's build/liggghts-mr),
@@ -10,10 +10,16 @@ field and `-var lubrication no|yes`: --reps repetitions, interleaved over all ru
 alternating order), the fastest kept. Reported from LIGGGHTS' timer breakdown: loop, Pair,
 Neigh, Comm and Other in ms per step, and the loop-time ratio lubrication yes / no of the
 same build and field. input_decks/study_lubrication.py `cost` runs this.
+
+--cpu adds the CPU time per step (user + sys of the run, less that of a one-step run of the
+same case, divided by the steps in between; the smallest of the repeats each): on a shared
+machine the wall-clock timers count the time the run waits for a core, the CPU time does
+not.
 """
 import argparse
 import os
 import platform
+import resource
 import sys
 from pathlib import Path
 
@@ -26,44 +32,62 @@ PARTS = ("loop", "Pair", "Neigh", "Comm", "Other")
 
 
 def one_run(folder, binary, field, lub, steps):
+    """LIGGGHTS' timers (ms/step) and the run's CPU time (s, user + sys, key "cpu_s")."""
     variables = {"V": "0.488", "field": field, "lubrication": lub,
                  "mrdir": str(DECK.parent), "t_run": f"{steps * 2e-10:.6g}",
                  "python": sys.executable}
     cmd = runner.liggghts_command(binary, DECK, variables, screen="none")
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = runner.run(cmd, folder, stdout="stdout.txt", stderr="stderr.txt")
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if res.returncode:
         raise SystemExit(f"{folder}: rc {res.returncode}: {res.error()}")
     t = runner.loop_timings(res.log_text())
-    return {k: t.get(k, float("nan")) / t["steps"] * 1e3 for k in PARTS}
+    out = {k: t.get(k, float("nan")) / t["steps"] * 1e3 for k in PARTS}
+    out["cpu_s"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return out
 
 
-def measure(builds, fields, steps, reps, out, verbose=True):
-    """{(build, field, lub): fastest timings (ms/step) of reps interleaved repeats}"""
+def measure(builds, fields, steps, reps, out, verbose=True, cpu=False):
+    """{(build, field, lub): fastest timings (ms/step) of reps interleaved repeats}; cpu:
+    also "CPU" (ms/step): the smallest CPU time of the runs less the smallest of one-step
+    runs (as many, interleaved with them), over steps - 1."""
     combos = [(b, f, lub) for b, _ in builds for f in fields for lub in ("no", "yes")]
     binary = dict(builds)
-    best = {}
+    best, cpu_long, cpu_short = {}, {}, {}
     for rep in range(reps):
         for b, f, lub in (combos if rep % 2 == 0 else combos[::-1]):
+            key = (b, f, lub)
             t = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}", binary[b], f, lub, steps)
             if verbose:
                 print(f"rep {rep} {b} field {f} lubrication {lub}: loop {t['loop']:.3f} "
-                      f"Pair {t['Pair']:.3f} ms/step", flush=True)
-            key = (b, f, lub)
+                      f"Pair {t['Pair']:.3f} ms/step, CPU {t['cpu_s']:.3f} s", flush=True)
             if key not in best or t["loop"] < best[key]["loop"]:
                 best[key] = t
+            cpu_long[key] = min(cpu_long.get(key, t["cpu_s"]), t["cpu_s"])
+            if cpu:
+                t1 = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}_1step", binary[b], f, lub, 1)
+                cpu_short[key] = min(cpu_short.get(key, t1["cpu_s"]), t1["cpu_s"])
+    if cpu:
+        for key, t in best.items():
+            t["CPU"] = (cpu_long[key] - cpu_short[key]) / (steps - 1) * 1e3
     return best
 
 
 def table(best, builds, fields):
-    lines = ["| build | field | lubrication | " + " | ".join(f"{p} ms/step" for p in PARTS)
-             + " | loop ratio yes/no |", "|---" * (len(PARTS) + 4) + "|"]
+    cpu = all("CPU" in t for t in best.values())
+    parts = PARTS + (("CPU",) if cpu else ())
+    lines = ["| build | field | lubrication | " + " | ".join(f"{p} ms/step" for p in parts)
+             + " | loop ratio yes/no |" + (" CPU ratio yes/no |" if cpu else ""),
+             "|---" * (len(parts) + 4 + cpu) + "|"]
     for b, _ in builds:
         for f in fields:
             for lub in ("no", "yes"):
-                t = best[(b, f, lub)]
-                ratio = t["loop"] / best[(b, f, "no")]["loop"]
+                t, t0 = best[(b, f, lub)], best[(b, f, "no")]
                 lines.append(f"| {b} | {f} | {lub} | "
-                             + " | ".join(f"{t[p]:.3f}" for p in PARTS) + f" | {ratio:.2f} |")
+                             + " | ".join(f"{t[p]:.3f}" for p in parts)
+                             + f" | {t['loop'] / t0['loop']:.2f} |"
+                             + (f" {t['CPU'] / t0['CPU']:.2f} |" if cpu else ""))
     return "\n".join(lines)
 
 
@@ -74,6 +98,8 @@ def main(argv=None):
     ap.add_argument("--fields", default="off,on")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--cpu", action="store_true",
+                    help="also the CPU time per step (one-step runs besides)")
     ap.add_argument("--out", default="/tmp/mr-bench-lub")
     a = ap.parse_args(argv)
     builds = []
@@ -87,7 +113,7 @@ def main(argv=None):
     for name, binary in builds:
         print(f"build {name}: {binary}")
     load0 = os.getloadavg()
-    best = measure(builds, fields, a.steps, a.reps, a.out)
+    best = measure(builds, fields, a.steps, a.reps, a.out, cpu=a.cpu)
     load1 = os.getloadavg()
     print(f"\nload average (1, 5, 15 min) at the start {load0[0]:.2f} {load0[1]:.2f} "
           f"{load0[2]:.2f}, at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")

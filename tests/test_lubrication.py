@@ -449,3 +449,29 @@ def test_deck_unknown_lubrication_choice(tmp_path):
     r = run_lmp((DECKS / "in.shear_cell").read_text(), tmp_path, variables=v, check=False)
     assert r.returncode != 0
     assert "check: -var lubrication = maybe (allowed:" in r.output
+
+
+# ---- benchmarks/lubrication_cost.py: the CPU-time columns --------------------------------------
+def test_cost_benchmark_cpu_columns(tmp_path, monkeypatch):
+    """--cpu: the CPU time per step is (long run - one-step run) / (steps - 1), the smallest of
+    the repeats each, and the table's CPU ratio is yes over no of the same build and field."""
+    sys.path.insert(0, str(mrharness.ROOT / "benchmarks"))
+    import lubrication_cost as lc
+    cpu = {("no", 101): [1.30, 1.10], ("no", 1): [0.52, 0.50],
+           ("yes", 101): [1.50, 1.40], ("yes", 1): [0.60, 0.55]}
+    calls = []
+
+    def fake(folder, binary, field, lub, steps):
+        calls.append((lub, steps))
+        seq = cpu[(lub, steps)]
+        return dict({k: 1.0 for k in lc.PARTS}, cpu_s=seq[(calls.count((lub, steps)) - 1) % 2])
+    monkeypatch.setattr(lc, "one_run", fake)
+    best = lc.measure([("b", "bin")], ["off"], 101, 2, tmp_path, verbose=False, cpu=True)
+    assert len(calls) == 8
+    assert abs(best[("b", "off", "no")]["CPU"] - (1.10 - 0.50) / 100 * 1e3) < 1e-12
+    assert abs(best[("b", "off", "yes")]["CPU"] - (1.40 - 0.55) / 100 * 1e3) < 1e-12
+    t = lc.table(best, [("b", "bin")], ["off"])
+    assert "CPU ms/step" in t and "CPU ratio yes/no" in t
+    assert t.splitlines()[-1].rstrip().endswith(f"{0.85 / 0.60:.2f} |"), t
+    plain = lc.measure([("b", "bin")], ["off"], 101, 1, tmp_path, verbose=False)
+    assert "CPU" not in lc.table(plain, [("b", "bin")], ["off"])
