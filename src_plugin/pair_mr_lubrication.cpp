@@ -318,27 +318,17 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 #undef MR_B
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
-#define MR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define MR_CLONES
-#endif
-MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min)
-{
-  pair_forces<true>(C, B, n, g_min);
-}
-MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min)
-{
-  pair_forces<false>(C, B, n, g_min);
-}
-
-// The global virial of a block of n pairs (n a multiple of 8; pairs beyond the block's
-// own have zero forces): sum of W_k del_k F_k in 8 partial sums per component (acc[c][l],
-// lane l), a loop that GCC vectorizes (a single sum would not be: no reassociation).
+// The global virial of a block of n pairs: sum of W_k del_k F_k in 8 partial sums per
+// component (acc[c][l], lane l), a loop that GCC vectorizes (a single sum would not be: no
+// reassociation), over whole groups of 8 (the forces of the pairs past n set to 0).
 // W_k: 1, or 1/2 for a pair with a ghost whose owner is on another rank (newton off).
-MR_CLONES void block_virial(const double *B, const double *W, int n, double (*acc)[8])
+inline __attribute__((always_inline)) void block_virial(double *__restrict B,
+                                                       const double *__restrict W, int n,
+                                                       double (*__restrict acc)[8])
 {
-  for (int k0 = 0; k0 < n; k0 += 8)
+  const int n8 = (n + 7) & ~7;
+  for (int k = n; k < n8; ++k) B[F0 * NB + k] = B[F1 * NB + k] = B[F2 * NB + k] = 0.0;
+  for (int k0 = 0; k0 < n8; k0 += 8)
     for (int l = 0; l < 8; ++l) {
       const int k = k0 + l;
       const double d0 = W[k] * B[D0 * NB + k], d1 = W[k] * B[D1 * NB + k],
@@ -347,6 +337,25 @@ MR_CLONES void block_virial(const double *B, const double *W, int n, double (*ac
       acc[0][l] += d0 * f0, acc[1][l] += d1 * f1, acc[2][l] += d2 * f2;
       acc[3][l] += d0 * f1, acc[4][l] += d0 * f2, acc[5][l] += d1 * f2;
     }
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define MR_CLONES
+#endif
+// A block's forces, and its global virial into acc unless W is null (one call per block)
+MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min,
+                                    const double *W, double (*acc)[8])
+{
+  pair_forces<true>(C, B, n, g_min);
+  if (W) block_virial(B, W, n, acc);
+}
+MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min,
+                                     const double *W, double (*acc)[8])
+{
+  pair_forces<false>(C, B, n, g_min);
+  if (W) block_virial(B, W, n, acc);
 }
 #pragma GCC pop_options
 
@@ -567,13 +576,10 @@ void PairMRLubrication::compute(int eflag, int vflag)
       const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
       const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
       gather(bi, bj, x, v, w, B, n8);
-      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min);
+      const double *W = vglobal ? &subw_[k0] : nullptr;
+      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min, W, vacc);
       else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n,
-                                 s_.g_min);
-      if (vglobal) {
-        for (int k = n; k < n8; ++k) B[F0 * NB + k] = B[F1 * NB + k] = B[F2 * NB + k] = 0.0;
-        block_virial(B, &subw_[k0], n8, vacc);
-      }
+                                 s_.g_min, W, vacc);
       // the force and torque of i are summed in registers over its consecutive pairs (the
       // list is grouped by i), in the same order as adding them to f[i] one by one: the
       // same bits
