@@ -44,12 +44,12 @@ class PairMRLubrication : public Pair {
   // compute()'s pair list (.cpp): LIGGGHTS' pairs within the cutoff plus sub_skin_ grouped
   // by class, the constants of the pairs of no class (in blocks), and the positions and
   // radii of all atoms when it was built
-  std::vector<int> subi_, subj_;
+  std::vector<int> subi_, subj_, subs_;
   struct Segment {
     int begin, end, cls;  // pairs [begin, end) of the sub-list, all of class cls
   };
   std::vector<Segment> segs_;
-  std::vector<double> subc_, subx_, subrad_;
+  std::vector<double> subc_, subx_, subrad_, subw_;
   int nsub_, sub_nall_;
   bool sub_valid_;
   double sub_skin_;
