@@ -88,16 +88,17 @@ def case_name(set_, model, mT, seed):
     return f"{set_}_{model}_B{mT:g}mT_s{seed}"
 
 
-def plan(sets):
+def plan(sets, models=None, fields=None, seeds=None):
     """[(case, model, mT or None, seed, [V...], vars)]; seeds outermost, so that a cut
-    sweep has whole seeds."""
+    sweep has whole seeds. models, fields (mT), seeds: the main set's subset to run (--models,
+    --fields, --seeds; default all); the table reads the full plan, a missing run is 'not run'."""
     out = []
-    for seed in SEEDS:
+    for seed in seeds or SEEDS:
         for s in sets:
             base = dict(CELL, **COMMON, seed=seed)
             if s == "main":
-                for model in MODELS:
-                    for mT in FIELDS_MT:
+                for model in models or MODELS:
+                    for mT in fields or FIELDS_MT:
                         out.append((case_name(s, model, mT, seed), model, mT, seed, RATES,
                                     dict(base, H=f"{H_of(mT):.6g}", **MODELS[model])))
             elif s == "off":
@@ -124,10 +125,10 @@ def sweep_plan(out, case, Vs, vars_, binary):
                            vars=dict(vars_, extra=str(out / "mag_extra.in")), report=300)
 
 
-def run(out, sets, jobs, binary):
+def run(out, sets, jobs, binary, models=None, fields=None, seeds=None):
     out.mkdir(parents=True, exist_ok=True)
     (out / "mag_extra.in").write_text(MAG_EXTRA)
-    cases = plan(sets)
+    cases = plan(sets, models, fields, seeds)
     plans = [sweep_plan(out, c[0], c[4], c[5], binary) for c in cases]
     rcs = sweep.run_sweeps(plans, jobs, [out / f"{c[0]}.sweep.txt" for c in cases])
     bad = [c[0] for c, rc in zip(cases, rcs) if rc]
@@ -194,6 +195,8 @@ def summary(out, sets=("main", "off", "farfield", "cell")):
         ok = [r for r in rs if r]
         d["status"] = ",".join(sorted({r["tau_up_status"] for r in ok})) or "pending"
         d["status_bulk"] = ",".join(sorted({r["tau_bulk_status"] for r in ok})) or "pending"
+        d["n_done"] = sum(r["tau_up_status"] == "done" for r in ok)
+        d["n_done_bulk"] = sum(r["tau_bulk_status"] == "done" for r in ok)
         S[(key, V)] = d
     for (key, V), d in S.items():
         off = S.get(("off", V))
@@ -265,8 +268,16 @@ def compare(S, pairs, V, cols, name_a, name_b):
                   f"{b['Mp'] / M_SAT:.4g} | {a['Ms']:.4g} | {b['Ms']:.4g} |")
 
 
-def table(out):
-    S = summary(out)
+def regime_cells(S, model, V, col):
+    _, reg = slopes(S, model, V, col)
+    return [(f"{f.exponent:.3g} ± {f.exponent_err:.2g} (chi2/dof {f.chi2:.2g}/{f.dof})"
+             if f else "–") for f in reg.values()]
+
+
+def table(out, sets=("main", "off", "farfield", "cell"), ref=None):
+    """The tables of doc/study_field.md; ref: another study's folder (the start-up runs),
+    whose regime fits of dtau_bulk are printed beside this one's."""
+    S = summary(out, sets)
     print("## Main: tau against the field (reduced cell, seeds: n; errors: seed scatter)\n")
     for V in RATES:
         off = S.get(("off", V))
@@ -298,24 +309,45 @@ def table(out):
     print("## Slopes d log(dtau) / d log(mu0 H)\n")
     for col in ("dtau_up", "dtau_bulk"):
         print(f"### {col}: between neighbouring fields\n")
-        print("| model | V (m/s) | " + " | ".join(
-            f"{a:g}-{b:g}" for a, b in zip(FIELDS_MT[:-1], FIELDS_MT[1:])) + " |")
-        print("|---|---|" + "---|" * (len(FIELDS_MT) - 1))
+        # the neighbours are each model's measured fields (a cut sweep skips some): the
+        # columns are every such pair, '–' where a model has no such neighbours
+        loc = {(m, V): {(a, b): (s, se) for a, b, s, se in slopes(S, m, V, col)[0]}
+               for m in MODELS for V in RATES}
+        pairs = sorted({p for v in loc.values() for p in v})
+        print("| model | V (m/s) | " + " | ".join(f"{a:g}-{b:g}" for a, b in pairs) + " |")
+        print("|---|---|" + "---|" * len(pairs))
         for model in MODELS:
             for V in RATES:
-                loc, _ = slopes(S, model, V, col)
                 print(f"| {model} | {V} | " + " | ".join(
-                    fmt(s, se, 3) for _, _, s, se in loc) + " |")
+                    fmt(*loc[model, V].get(p, (math.nan, math.nan)), 3) for p in pairs) + " |")
         print(f"\n### {col}: regime fits (weighted least squares on log-log, errors "
               f"Birge-scaled)\n")
         print("| model | V (m/s) | " + " | ".join(REGIMES) + " |")
         print("|---|---|" + "---|" * len(REGIMES))
         for model in MODELS:
             for V in RATES:
-                _, reg = slopes(S, model, V, col)
-                print(f"| {model} | {V} | " + " | ".join(
-                    (f"{f.exponent:.3g} ± {f.exponent_err:.2g} (chi2/dof {f.chi2:.2g}/{f.dof})"
-                     if f else "–") for f in reg.values()) + " |")
+                print(f"| {model} | {V} | " + " | ".join(regime_cells(S, model, V, col)) + " |")
+        print()
+    if ref:
+        # ref on the same fields as this study (a cut sweep), and on all of its own
+        R = summary(ref, ("main", "off"))
+        Rsub = {k: d for k, d in R.items()
+                if not k[0].startswith("main_") or (k in S and S[k]["n"])}
+        print(f"### dtau_bulk: slopes, this study ({out.name}) against {ref.name}\n")
+        print("| model | V (m/s) | run | strain | " + " | ".join(REGIMES) +
+              " | between neighbouring fields |")
+        print("|---|---|---|---|" + "---|" * (len(REGIMES) + 1))
+        for model in MODELS:
+            for V in RATES:
+                for name, X in ((out.name, S), (f"{ref.name}, same fields", Rsub),
+                                (f"{ref.name}, all fields", R)):
+                    st = [d["strain"] for (k, v), d in X.items()
+                          if v == V and k.startswith(f"main_{model}_") and d["n"]]
+                    loc = "; ".join(f"{a:g}-{b:g}: {fmt(sl, se, 3)}"
+                                    for a, b, sl, se in slopes(X, model, V, "dtau_bulk")[0])
+                    print(f"| {model} | {V} | {name} | {fmt(np.mean(st) if st else math.nan, p=3)}"
+                          f" | " + " | ".join(regime_cells(X, model, V, "dtau_bulk")) +
+                          f" | {loc} |")
         print()
     print("### against the particles' magnetization: d ln(dtau) / d ln(Mp), all fields\n")
     print("| model | V (m/s) | dtau_up | dtau_bulk |")
@@ -334,14 +366,22 @@ def table(out):
                     cells.append("–")
             print(f"| {model} | {V} | " + " | ".join(cells) + " |")
     print()
+    on = [d for (k, _), d in S.items() if d["n"] and k.startswith("main_")]
+    if on:
+        print(f"steady status of the field-on runs: tau_up done in {sum(d['n_done'] for d in on)}"
+              f", tau_bulk done in {sum(d['n_done_bulk'] for d in on)} of "
+              f"{sum(d['n'] for d in on)} runs (the rest unconverged)\n")
     V = RATES[-1]
-    print(f"## Far-field correction: physical preset, far_field none against slab (V {V} m/s)\n")
-    compare(S, [(f"{mT:g} mT", f"main_physical_B{mT:g}mT", f"ffnone_physical_B{mT:g}mT")
-                for mT in FF_FIELDS_MT], V, ("dtau_up", "dtau_bulk"), "slab", "none")
-    print("\n## Cell check: the paper's cell (125 x 25 um) against the reduced cell "
-          f"({CELL_FIELD_MT:g} mT, V {V} m/s)\n")
-    compare(S, [(m, f"main_{m}_B{CELL_FIELD_MT:g}mT", f"papercell_{m}_B{CELL_FIELD_MT:g}mT")
-                for m in CELL_MODELS], V, ("tau_up", "tau_bulk"), "reduced", "paper cell")
+    if "farfield" in sets:
+        print(f"## Far-field correction: physical preset, far_field none against slab "
+              f"(V {V} m/s)\n")
+        compare(S, [(f"{mT:g} mT", f"main_physical_B{mT:g}mT", f"ffnone_physical_B{mT:g}mT")
+                    for mT in FF_FIELDS_MT], V, ("dtau_up", "dtau_bulk"), "slab", "none")
+    if "cell" in sets:
+        print("\n## Cell check: the paper's cell (125 x 25 um) against the reduced cell "
+              f"({CELL_FIELD_MT:g} mT, V {V} m/s)\n")
+        compare(S, [(m, f"main_{m}_B{CELL_FIELD_MT:g}mT", f"papercell_{m}_B{CELL_FIELD_MT:g}mT")
+                    for m in CELL_MODELS], V, ("tau_up", "tau_bulk"), "reduced", "paper cell")
     phys = [d for k, d in S.items() if d["n"] and "physical" in k[0]]
     if phys:
         print(f"\nphysical preset: {min(d['evals'] for d in phys):.1f} to "
@@ -353,7 +393,8 @@ def table(out):
     return S
 
 
-def plot(out, fig_path):
+def plot(out, fig_path, ref=None):
+    """The figure; ref: another study's folder (the start-up runs), drawn faint beside it."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -371,6 +412,14 @@ def plot(out, fig_path):
                             label=f"{model}, γ̇ ≈ {V / 69.6e-6:.0f} 1/s")
         B, y, _ = curve(S, model, RATES[-1], "Mp")
         axs[2].plot(B, y / M_SAT, mk[model] + "-", color=f"C{i}", label=LABELS[model])
+        if ref:
+            R = summary(ref, ("main", "off"))
+            for ax, col in zip(axs, ("dtau_up", "dtau_bulk", "Mp")):
+                B, y, _ = curve(R, model, RATES[-1], col)
+                good = y > 0
+                ax.plot(B[good], y[good] / (M_SAT if col == "Mp" else 1), mk[model] + ":",
+                        color=f"C{i}", mfc="none", alpha=0.45,
+                        label=f"{model}, {ref.name}" if ax is not axs[1] else None)
     b = np.array([1, 1000.0])
     for ax, col in zip(axs[:2], ("dtau_up", "dtau_bulk")):
         # guides through the demag model's 19.3 mT point (its linear regime) and the paper
@@ -416,17 +465,30 @@ def main(argv=None):
     ap.add_argument("--binary", default=sweep.default_binary())
     ap.add_argument("--rates", default=",".join(f"{v:g}" for v in RATES),
                     help="lower-wall speeds V (m/s); farfield and cell use the last")
-    ap.add_argument("--t_run", default=COMMON["t_run"])
+    ap.add_argument("--t_run", default=COMMON["t_run"],
+                    help="run length (s); the steady set: 210e-6, a strain of 1.5 at 0.49 m/s")
+    ap.add_argument("--models", default="", help="run: the main set's models (default all)")
+    ap.add_argument("--fields", default="", help="run: the main set's fields, mu0 H in mT "
+                    "(default the 8 of the sweep)")
+    ap.add_argument("--seeds", default="", help="run: the packing seeds (default 1,2,3)")
+    ap.add_argument("--ref", default="", help="table, plot: a second study folder (the "
+                    "start-up runs) shown beside --out")
     a = ap.parse_args(argv)
+    models = [m for m in a.models.split(",") if m]
+    if set(models) - set(MODELS):
+        ap.error(f"--models: unknown {sorted(set(models) - set(MODELS))} (paper, demag, "
+                 "physical)")
+    fields = [float(f) for f in a.fields.split(",") if f]
+    seeds = [int(v) for v in a.seeds.split(",") if v]
     RATES = tuple(float(v) for v in a.rates.split(","))
     COMMON["t_run"] = a.t_run
     out = Path(a.out).resolve()
     if a.what == "run":
-        return run(out, a.sets.split(","), a.jobs, a.binary)
+        return run(out, a.sets.split(","), a.jobs, a.binary, models, fields, seeds)
     if a.what == "table":
-        table(out)
+        table(out, a.sets.split(","), Path(a.ref).resolve() if a.ref else None)
     else:
-        plot(out, a.fig)
+        plot(out, a.fig, Path(a.ref).resolve() if a.ref else None)
     return 0
 
 
