@@ -422,10 +422,13 @@ def plot(out, fig_path, ref=None):
                         label=f"{model}, {ref.name}" if ax is not axs[1] else None)
     b = np.array([1, 1000.0])
     for ax, col in zip(axs[:2], ("dtau_up", "dtau_bulk")):
-        # guides through the demag model's 19.3 mT point (its linear regime) and the paper
-        # model's mean (saturated): H^2, H^1.5 (Ginder & Davis' contact saturation), H^0
-        B, y, _ = curve(S, "demag", RATES[-1], col)
-        at = [(x, v) for x, v in zip(B, y) if abs(x - FIELDS_MT[3]) < 1e-6 and v > 0]
+        # guides through the demag model's 19.3 mT point (its linear regime; a cut sweep
+        # without it: the physical preset's 7.2 mT) and the paper model's mean (saturated):
+        # H^2, H^1.5 (Ginder & Davis' contact saturation), H^0
+        at = []
+        for m, x0 in (("demag", FIELDS_MT[3]), ("physical", FIELDS_MT[2])):
+            B, y, _ = curve(S, m, RATES[-1], col)
+            at = at or [(x, v) for x, v in zip(B, y) if abs(x - x0) < 1e-6 and v > 0]
         for p, ls in ((2, ":"), (1.5, "-.")):
             if at:
                 ax.plot(b, at[0][1] * (b / at[0][0]) ** p, "k" + ls, lw=0.8,
