@@ -349,6 +349,14 @@ def table(out, sets=("main", "off", "farfield", "cell"), ref=None):
                           f" | " + " | ".join(regime_cells(X, model, V, "dtau_bulk")) +
                           f" | {loc} |")
         print()
+        # the same (model, field) in both: this study against ref (b against a in compare)
+        both = {**{("ref:" + k, v): d for (k, v), d in R.items()}, **S}
+        pairs = [(f"{m} {mT:g} mT", f"ref:main_{m}_B{mT:g}mT", f"main_{m}_B{mT:g}mT")
+                 for m in MODELS for mT in FIELDS_MT
+                 if S.get((f"main_{m}_B{mT:g}mT", RATES[-1]), {}).get("n")]
+        print(f"### this study ({out.name}) against {ref.name}, the same runs' seed means\n")
+        compare(both, pairs, RATES[-1], ("dtau_up", "dtau_bulk"), ref.name, out.name)
+        print()
     print("### against the particles' magnetization: d ln(dtau) / d ln(Mp), all fields\n")
     print("| model | V (m/s) | dtau_up | dtau_bulk |")
     print("|---|---|---|---|")
