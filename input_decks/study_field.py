@@ -6,6 +6,9 @@ and the size of the film's far-field correction on the stress.
   study_field.py run   --out study_field [--sets main,off,farfield,cell] [--jobs 2]
   study_field.py table --out study_field
   study_field.py plot  --out study_field [--fig doc/study_field.png]
+  steady flow (doc/study_field.md, "Steady flow at the high rate"): run --t_run 145e-6 (a strain
+  of 1.0 at 0.49 m/s) with --models/--fields/--seeds for the budget's subset; table and plot
+  with --ref study_field (the start-up runs) beside it
 
 Sets (each case one resumable sweep.py folder OUT/<case>/, cases --jobs at a time):
   main      models paper | demag | physical, mu0 H = 1 mT .. 1 T (8 log-spaced fields),
@@ -477,7 +480,7 @@ def main(argv=None):
     ap.add_argument("--rates", default=",".join(f"{v:g}" for v in RATES),
                     help="lower-wall speeds V (m/s); farfield and cell use the last")
     ap.add_argument("--t_run", default=COMMON["t_run"],
-                    help="run length (s); the steady set: 210e-6, a strain of 1.5 at 0.49 m/s")
+                    help="run length (s); the steady runs: 145e-6, a strain of 1.0 at 0.49 m/s")
     ap.add_argument("--models", default="", help="run: the main set's models (default all)")
     ap.add_argument("--fields", default="", help="run: the main set's fields, mu0 H in mT "
                     "(default the 8 of the sweep)")
