@@ -89,6 +89,12 @@ GAPS = ("0.5", "0.3", "0.2", "0.1")
 FLOW_V = (0.07, 0.21, 0.49)
 FLOW_ON = dict(ybound="periodic", phi="0.28", t_run="10e-6", nout="200", every="50")
 MASON_H = (7957.747, 31830.99)   # A/m: mu0 H = 0.01 T and 0.04 T (physical: M ~ 3H, 4x)
+# the steady flow curve (sets steady*): a strain unit costs Lz/(V dt) = 3.5e5/V steps, so the
+# field-on runs go where it is cheap: V 0.98, 1.96, 3.92 m/s (gdot 1.4e4-5.6e4 1/s, St 0.42,
+# 0.84, 1.69 in water); STEADY_STRAIN strain units each in SAMPLES rows, every 50
+STEADY_V = (0.98, 1.96, 3.92)
+STEADY_STRAIN = 1.5
+STEADY_OFF_STRAIN = 3.0    # the field-off check at the highest rate (steady after ~3 units)
 
 
 @dataclass
@@ -191,10 +197,26 @@ def plan(sets):
                     out.append(Case(f"mason_H{H:.0f}_V{V:g}_s1", V, dict(
                         FLOW_ON, lubrication="yes", seed=1, magnet="physical", mag_every="50",
                         H=f"{H:.7g}"), field="on"))
+        elif s in ("steady", "steady_01"):  # field on, 1.5 strain, the slowest rate first
+            levels = ([("paper", {}), (f"H{MASON_H[1]:.0f}", dict(
+                magnet="physical", mag_every="50", H=f"{MASON_H[1]:.7g}"))] if s == "steady"
+                else [(f"H{MASON_H[0]:.0f}", dict(magnet="physical", mag_every="50",
+                                                  H=f"{MASON_H[0]:.7g}"))])
+            for seed in SEEDS:
+                for tag, kw in levels:
+                    for V in STEADY_V:
+                        out.append(Case(f"steady_{tag}_V{V:g}_s{seed}", V, strain_run(
+                            1e-3, V, 2e-10, strain=STEADY_STRAIN, phi="0.28", seed=seed,
+                            every="50", **kw), field="on"))
+        elif s == "steady_off":    # field off at the highest rate: eta_r,off at St 1.69
+            for seed in SEEDS:
+                V = STEADY_V[-1]
+                out.append(Case(f"steady_off_V{V:g}_s{seed}", V, strain_run(
+                    1e-3, V, 2e-10, strain=STEADY_OFF_STRAIN, phi="0.28", seed=seed)))
     known = {"phi", "nolub", "rate", "gap", "long", "paper", "stokes", "stokes_gap", "newton",
              "newton_half", "stokes_gap1", "dtcheck", "gapscan",
              "dense",
-             "flowon", "mason"}
+             "flowon", "mason", "steady", "steady_01", "steady_off"}
     bad = set(sets) - known
     if bad:
         raise SystemExit(f"unknown set(s) {sorted(bad)} ({', '.join(sorted(known))})")
@@ -425,8 +447,9 @@ def fmt(v, e, d=3):
     return f"{v:.{d}f} ± {e:.{d}f}" if np.isfinite(e) else f"{v:.{d}f}"
 
 
-def table(out, sets, plot=None):
-    """Markdown tables of every finished case of the sets, fits, and the figures."""
+def table(out, sets, plot=None, mason=None):
+    """Markdown tables of every finished case of the sets, fits, and the figures (mason: the
+    Mason figure's path, default P_mason.png of --plot P)."""
     cases = plan(sets)
     rows, groups = collect(out, cases)
     summ = off_summary(groups)
@@ -463,8 +486,18 @@ def table(out, sets, plot=None):
     if plot and summ:
         plot_phi(summ, plot)
         plot_stokes(summ, fits, plot.replace(".png", "_stokes.png"), groups)
-    if any(g.startswith(("flowon", "mason")) for g in groups):
-        flow_table(groups, fits, plot.replace(".png", "_mason.png") if plot else None)
+    for key, d in summ.items():     # the field-off check of the Stokes-series line at high St
+        if key.startswith("steady_off"):
+            for col in ("tau_bulk", "wall"):
+                v, e = eta_off(fits, col, d["St"], "yes")
+                print(f"\nfield off, {key}, St {d['St']:.3g}, strain {d['strain']:.2f}, {col}: "
+                      f"eta_r {fmt(d[col], d[col + '_err'])} ({statuses(groups[key], col)}, "
+                      f"MSER cut at strain {d['cut']:.2f} (bulk)); the Stokes-series line at "
+                      f"this St: {fmt(v, e)} ({(d[col] / v - 1) * 100:+.1f} %)")
+    if any(g.startswith(("flowon", "mason", "steady")) for g in groups):
+        if mason is None and plot:
+            mason = plot.replace(".png", "_mason.png")
+        flow_table(groups, fits, mason)
     return summ, fits
 
 
@@ -567,15 +600,21 @@ def plot_stokes(summ, fits, path, groups):
 # no-lubrication field-off eta_r of the shear cell (doc/study_lubrication.md, "The cases":
 # 3 seeds, St 0.21, 20 us; without lubrication the particles follow the flow and barely touch)
 NOLUB_OFF = dict(wall=(1.018, 0.003), tau_bulk=(1.896, 0.005))
+# the Stokes series' line eta_r,off = a + slope St (cutoff_gap 0.5, 3 seeds, 4 strain units;
+# doc/study_lubrication.md, "The Stokes limit"): (a, a_err, slope), used when the stokes runs
+# are not in OUT
+STOKES_OFF = dict(tau_bulk=(3.632, 0.026, 0.085), wall=(3.158, 0.102, 0.070))
 
 
 def eta_off(fits, col, St, lub):
     """Field-off eta_r at a Stokes number: the Stokes limit (cutoff_gap 0.5) plus the paired
-    slope times St, with the limit's error, or the no-lubrication value."""
+    slope times St, with the limit's error (from the stokes runs in OUT, else STOKES_OFF), or
+    the no-lubrication value."""
     if lub == "no":
         return NOLUB_OFF[col]
-    f = fits[("0.5", col)]
-    return f["a"] + f["slope"] * St, f["a_err"]
+    f = fits.get(("0.5", col))
+    a, a_err, slope = (f["a"], f["a_err"], f["slope"]) if f else STOKES_OFF[col]
+    return a + slope * St, a_err
 
 
 H_RE = r"_H(\d+)"
@@ -596,8 +635,10 @@ def flow_table(groups, fits, plot=None):
             continue
         lub = "no" if "lubno" in key else "yes"
         level = "paper 0.01 T"
-        if key.startswith("mason"):
+        if re.search(H_RE, key):
             level = f"physical {float(re.search(H_RE, key).group(1)) * MU0:.2f} T"
+        if key.startswith("steady"):    # the steady series: its own fits and symbols
+            level += f", {np.mean([r['strain'] for r in rs]):.1f} strain"
         d = dict(key=key, lub=lub, level=level, n=len(rs), gdot=rs[0]["gdot"],
                  St=rs[0]["St"], M=float(np.mean([r["M"] for r in rs])))
         for r in rs:
@@ -625,8 +666,6 @@ def flow_table(groups, fits, plot=None):
     for d in pts.values():
         col_off = {}
         for col in ("wall", "tau_bulk"):
-            if ("0.5", col) not in fits and d["lub"] == "yes":
-                continue
             v, e = eta_off(fits, col, d["St"], d["lub"])
             tau_off = v * 1e-3 * d["gdot"]
             r, re_ = rheology.relative_stress(d[col], d[col + "_err"], tau_off,
@@ -653,6 +692,17 @@ def flow_table(groups, fits, plot=None):
             print(f"| {r['name']} | {r['wall']:.4g} ± {r['wall_err']:.2g} | "
                   f"{r['tau_bulk'] - r['tau_sl']:.4g} | {r['asym']:.4g} | {r['D']:.4g} | "
                   f"{-r['dPdt']:.4g} | {r['closure']:.4g} ± {r['closure_err']:.2g} |")
+    steady = [r for key in sorted(groups) if key.startswith("steady") and key in pts
+              for r in groups[key]]
+    if steady:
+        print("\n| run | strain | MSER cut (strain), bulk | M (A/m) | bulk τ_bulk (Pa) | status |"
+              " wall τ_up + τ_fl (Pa) | status | τ_bulk / (η_f γ̇) |")
+        print("|" + "---|" * 9)
+        for r in steady:
+            print(f"| {r['name']} | {r['strain']:.2f} | {r['cut']:.2f} | {r['M']:.3g} | "
+                  f"{r['tau_bulk']:.4g} ± {r['tau_bulk_err']:.2g} | {r['tau_bulk_status']} | "
+                  f"{r['wall']:.4g} ± {r['wall_err']:.2g} | {r['wall_status']} | "
+                  f"{r['tau_bulk'] / (r['eta'] * r['gdot']):.4g} |")
     fitrows = []
     for level in sorted({d["level"] for d in pts.values()}):
         for lub in ("yes", "no"):
@@ -666,44 +716,66 @@ def flow_table(groups, fits, plot=None):
                                          [d[col + "_err"] for d in ps])
                 tm = MU0 * M * M
                 fitrows.append((level, lub, col, f, tm))
+                if col != "bulk_zx":
+                    for d in ps:
+                        d.setdefault("fit", {})[col] = f
     print("\n| level | lubrication | stress | τ0 (Pa) | η∞ = Bingham slope (Pa s) | χ² (dof) | "
-          "τ0 / (μ0 M²) |")
-    print("|---|---|---|---|---|---|---|")
+          "τ0 / (μ0 M²) | η∞ / η_f |")
+    print("|---|---|---|---|---|---|---|---|")
     for level, lub, col, f, tm in fitrows:
         print(f"| {level} | {lub} | {col} | {f.tau0:.4g} ± {f.tau0_err:.2g} | "
               f"{f.eta0:.3g} ± {f.eta0_err:.2g} | {f.chi2:.3g} ({f.dof}) | "
-              f"{f.tau0 / tm:.3g} ± {f.tau0_err / tm:.2g} |")
+              f"{f.tau0 / tm:.3g} ± {f.tau0_err / tm:.2g} | "
+              f"{f.eta0 / 1e-3:.3g} ± {f.eta0_err / 1e-3:.2g} |")
     if plot and any(d["tau_star"] for d in pts.values()):
-        plot_mason(pts, plot)
+        plot_mason(pts, plot, fits)
 
 
-def plot_mason(pts, path):
+def plot_mason(pts, path, fits=None):
+    """tau* = tau / (eta_r,off eta_f gdot) against Mn, wall and bulk; a series' Bingham fit
+    (when it has one) drawn as tau*(Mn) over its rates. Symbol per magnetization level, filled
+    for the steady runs (sets steady*), open for the 10 us start-up ones (flowon, mason)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
-    style = {"paper 0.01 T": "o"}
+
+    def look(d):
+        base = d["level"].split(",")[0]
+        mk = "o" if base.startswith("paper") else ("s" if "0.01" in base else "D")
+        c = "C3" if d["lub"] == "no" else {"o": "C0", "s": "C2", "D": "C4"}[mk]
+        return mk, c, None if "strain" in d["level"] else "none"
+
     for i, col in enumerate(("wall", "tau_bulk")):
         ax = axs[i]
+        seen = {}
         for d in pts.values():
             if col not in d["tau_star"]:
                 continue
             r, e, _ = d["tau_star"][col]
-            mk = style.get(d["level"], "s" if "0.01" in d["level"] else "D")
-            c = "C0" if d["lub"] == "yes" else "C3"
-            if d["level"].startswith("physical"):
-                c = "C2" if "0.01" in d["level"] else "C4"
-            ax.errorbar([d["Mn"]], [r], yerr=_e([e]), fmt=mk, color=c, capsize=3,
-                        mfc="none" if d["lub"] == "no" else None)
-        for lab, mk, c, mfc in (("paper model 0.01 T, lubrication", "o", "C0", None),
-                                ("paper model 0.01 T, no lubrication", "o", "C3", "none"),
-                                ("physical 0.01 T, lubrication", "s", "C2", None),
-                                ("physical 0.04 T, lubrication", "D", "C4", None)):
+            mk, c, mfc = look(d)
+            ax.errorbar([d["Mn"]], [r], yerr=_e([e]), fmt=mk, color=c, capsize=3, mfc=mfc)
+            lab = f"{d['level'].replace(' strain', ' strain, steady runs')}" + (
+                ", no lubrication" if d["lub"] == "no" else "")
+            if "strain" not in d["level"]:
+                lab += ", 10 µs"
+            seen.setdefault(lab, (mk, c, mfc, []))[3].append(d)
+        for lab, (mk, c, mfc, ds) in seen.items():
             ax.plot([], [], mk, color=c, mfc=mfc, label=lab)
+            f = ds[0].get("fit", {}).get(col)
+            if f is None or fits is None:
+                continue
+            g = np.geomspace(min(d["gdot"] for d in ds), max(d["gdot"] for d in ds), 50)
+            St = stokes_number(1e-3, g * LZ)
+            off = np.array([eta_off(fits, col, x, ds[0]["lub"])[0] for x in St]) * 1e-3 * g
+            mn = rheology.mason_number(g, eta_f=1e-3, M=np.mean([d["M"] for d in ds]))
+            ax.plot(mn, (f.tau0 + f.eta0 * g) / off, "-", color=c, lw=1)
+        ax.axhline(1.0, color="k", ls=":", lw=0.8)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_xlabel("Mn = η_f γ̇ / (μ0 M²)")
-        ax.set_ylabel(f"τ / (η_∞ γ̇) = τ*, {'wall' if col == 'wall' else 'bulk'} stress")
+        ax.set_xlabel("Mn = η_f γ̇ / (μ0 M²), M measured per run")
+        ax.set_ylabel(f"τ / (η_∞ γ̇) = τ*, {'wall' if col == 'wall' else 'bulk'} stress "
+                      "(η_∞ = η_r,off(St) η_f)")
         ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -728,6 +800,7 @@ def main(argv=None):
     ap.add_argument("--sets", default="phi,nolub,rate,gap,paper")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--plot")
+    ap.add_argument("--mason", help="table: the Mason figure's path (default P_mason.png)")
     ap.add_argument("--only", help="run: only the cases whose name matches this regex")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--repeat", type=int, default=3)
@@ -741,7 +814,7 @@ def main(argv=None):
             cases = [c for c in cases if re.search(a.only, c.name)]
         run(out, cases, a.jobs, a.binary)
     elif a.what == "table":
-        table(out, sets, a.plot)
+        table(out, sets, a.plot, a.mason)
     else:
         cost(out, a.steps, a.repeat, a.binary)
 
