@@ -36,6 +36,12 @@ M). Sets (all y periodic, phi 0.28 unless said):
               10 us, every 50, lubrication yes and no, seeds 1 2 3
   mason       field on, magnet physical (mag_every 50, every 50) at mu0 H 0.01 and 0.04 T,
               the three V, lubrication yes, seed 1
+  steady      field on at STEADY_V = 0.98, 1.96, 3.92 m/s (gdot 1.41e4, 2.82e4, 5.63e4 1/s, St
+              0.42, 0.84, 1.69), STEADY_STRAIN = 1.5 strain units, every 50, lubrication yes,
+              seeds 1 2 3: the paper's model (0.01 T) and magnet physical at 0.04 T (mag_every 50)
+  steady_01   the same, magnet physical at 0.01 T
+  steady_off  field off at 3.92 m/s (St 1.69), 3 strain units, seeds 1 2 3: the check of the
+              Stokes-series line eta_r,off(St) that tau* divides by
 SCALED = eta 0.02 Pa s and V 9.3 m/s (gamma_dot 1.34e5 1/s): the paper's Stokes number
 St = rho a^2 gamma_dot / eta = 0.21 at 19x the strain per step; 20 us (2.7 strain units),
 dt 2e-10 s, nout 1000. The sets stokes*, newton*, dense run STRAIN = 4 strain units in
@@ -52,7 +58,8 @@ Krieger-Dougherty (1 - phi/phi_m)^(-2.5 phi_m), phi_m = 0.58 and 0.64, and Eiler
 (mrpost.rheology.relative_stress; tau_off = eta_r(St) eta_f gdot from the Stokes limit at the
 run's St, or the no-lubrication value), the Mason number (mrpost.rheology.mason_number with
 the measured M), Bingham fits (mrpost.rheology.bingham_fit).
-Markdown to stdout; --plot P writes P (eta_r(phi)), P_stokes.png and P_mason.png.
+Markdown to stdout; --plot P writes P (eta_r(phi)), P_stokes.png and P_mason.png; --mason M
+writes the Mason figure to M instead.
 
 `cost`: benchmarks/lubrication_cost.py with this binary: the paper's cell (the deck's
 defaults), field off/on x lubrication no/yes, --steps steps each, --repeat interleaved
