@@ -36,8 +36,8 @@ M). Sets (all y periodic, phi 0.28 unless said):
               10 us, every 50, lubrication yes and no, seeds 1 2 3
   mason       field on, magnet physical (mag_every 50, every 50) at mu0 H 0.01 and 0.04 T,
               the three V, lubrication yes, seed 1
-  steady      field on at STEADY_V = 0.98, 1.96, 3.92 m/s (gdot 1.41e4, 2.82e4, 5.63e4 1/s, St
-              0.42, 0.84, 1.69), STEADY_STRAIN = 1.5 strain units, every 50, lubrication yes,
+  steady      field on at STEADY_V = 1.96, 2.77, 3.92 m/s (gdot 2.82e4, 3.98e4, 5.63e4 1/s, St
+              0.84, 1.19, 1.69), STEADY_STRAIN = 1.5 strain units, every 50, lubrication yes,
               seeds 1 2 3: the paper's model (0.01 T) and magnet physical at 0.04 T (mag_every 50)
   steady_01   the same, magnet physical at 0.01 T
   steady_off  field off at 3.92 m/s (St 1.69), 3 strain units, seeds 1 2 3: the check of the
@@ -96,10 +96,11 @@ GAPS = ("0.5", "0.3", "0.2", "0.1")
 FLOW_V = (0.07, 0.21, 0.49)
 FLOW_ON = dict(ybound="periodic", phi="0.28", t_run="10e-6", nout="200", every="50")
 MASON_H = (7957.747, 31830.99)   # A/m: mu0 H = 0.01 T and 0.04 T (physical: M ~ 3H, 4x)
-# the steady flow curve (sets steady*): a strain unit costs Lz/(V dt) = 3.5e5/V steps, so the
-# field-on runs go where it is cheap: V 0.98, 1.96, 3.92 m/s (gdot 1.4e4-5.6e4 1/s, St 0.42,
-# 0.84, 1.69 in water); STEADY_STRAIN strain units each in SAMPLES rows, every 50
-STEADY_V = (0.98, 1.96, 3.92)
+# the steady flow curve (sets steady*): a strain unit costs Lz/(V dt) = 3.5e5/V steps (~1 ms
+# a step field on, loaded machine), so the field-on runs go where it is cheap: V 1.96, 2.77,
+# 3.92 m/s (gdot 2.8e4-5.6e4 1/s, St 0.84, 1.19, 1.69 in water); STEADY_STRAIN strain units
+# each in SAMPLES rows, every 50
+STEADY_V = (1.96, 2.77, 3.92)
 STEADY_STRAIN = 1.5
 STEADY_OFF_STRAIN = 3.0    # the field-off check at the highest rate (steady after ~3 units)
 
