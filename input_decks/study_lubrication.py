@@ -735,11 +735,41 @@ def flow_table(groups, fits, plot=None):
               f"{f.eta0:.3g} ± {f.eta0_err:.2g} | {f.chi2:.3g} ({f.dof}) | "
               f"{f.tau0 / tm:.3g} ± {f.tau0_err / tm:.2g} | "
               f"{f.eta0 / 1e-3:.3g} ± {f.eta0_err / 1e-3:.2g} |")
+    master = master_curve(pts)
     if plot and any(d["tau_star"] for d in pts.values()):
-        plot_mason(pts, plot, fits)
+        plot_mason(pts, plot, fits, master)
 
 
-def plot_mason(pts, path, fits=None):
+def master_curve(pts):
+    """The steady series' tau*(Mn) as power laws tau* = A Mn^p (mrpost.rheology.power_law_fit,
+    weights: the seed scatter), per magnetization level and through all levels together: the
+    levels collapse onto one master curve when the joint fit's chi2/dof is that of the
+    separate ones (~1). Returns {col: joint fit}."""
+    out = {}
+    steady = [d for d in pts.values() if "strain" in d["level"] and d["tau_star"]]
+    if not steady:
+        return out
+    print("\n| τ*(Mn) = A Mn^p, steady runs | stress | points | p | A | χ² (dof) |")
+    print("|---|---|---|---|---|---|")
+    for col in ("tau_bulk", "wall"):
+        groups = {}
+        for d in steady:
+            groups.setdefault(d["level"], []).append(d)
+        if len(groups) > 1:
+            groups["all levels together"] = steady
+        for name, ds in groups.items():
+            if len(ds) < 2:
+                continue
+            f = rheology.power_law_fit([d["Mn"] for d in ds], [d["tau_star"][col][0] for d in ds],
+                                       [d["tau_star"][col][1] for d in ds])
+            if name == "all levels together" or len(groups) == 1:
+                out[col] = f
+            print(f"| {name} | {col} | {f.n} | {f.exponent:.3f} ± {f.exponent_err:.3f} | "
+                  f"{f.prefactor:.3g} | {f.chi2:.3g} ({f.dof}) |")
+    return out
+
+
+def plot_mason(pts, path, fits=None, master=None):
     """tau* = tau / (eta_r,off eta_f gdot) against Mn, wall and bulk; a series' Bingham fit
     (when it has one) drawn as tau*(Mn) over its rates. Symbol per magnetization level, filled
     for the steady runs (sets steady*), open for the 10 us start-up ones (flowon, mason)."""
@@ -778,7 +808,13 @@ def plot_mason(pts, path, fits=None):
             off = np.array([eta_off(fits, col, x, ds[0]["lub"])[0] for x in St]) * 1e-3 * g
             mn = rheology.mason_number(g, eta_f=1e-3, M=np.mean([d["M"] for d in ds]))
             ax.plot(mn, (f.tau0 + f.eta0 * g) / off, "-", color=c, lw=1)
+        f = (master or {}).get(col)
+        if f is not None:
+            x = np.geomspace(f.xmin, f.xmax, 50)
+            ax.plot(x, f(x), "k--", lw=1, label=f"τ* = {f.prefactor:.3g} Mn^{f.exponent:.2f}"
+                    f" (steady, all levels; χ² {f.chi2:.2g}, dof {f.dof})")
         ax.axhline(1.0, color="k", ls=":", lw=0.8)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("Mn = η_f γ̇ / (μ0 M²), M measured per run")
