@@ -352,6 +352,11 @@ def case_result(out, case):
              M=float(np.mean(ex["lubst_mz"])) / (4.0 / 3.0 * math.pi * RP ** 3) if n else math.nan,
              cut=res["tau_bulk"].t_transient * case.V / LZ if res["tau_bulk"] else math.nan,
              dPdt=dPdt, closure=closure, closure_err=closure_err)
+    tb = res["tau_bulk"]     # the trend test's drift of the kept part, per strain unit
+    r["drift"] = (tb.trend.slope * len(t) / r["strain"] / tb.mean
+                  if tb and tb.trend and np.isfinite(tb.trend.slope) else math.nan)
+    r["drift_p"] = tb.trend.p_value if tb and tb.trend else math.nan
+    r["plateau"] = "yes" if tb and tb.converged else "no"   # the blocking plateau was found
     for c, q in res.items():
         r[c] = q.mean if q else math.nan
         r[c + "_err"] = q.err if q else math.nan
@@ -704,11 +709,13 @@ def flow_table(groups, fits, plot=None):
               for r in groups[key]]
     if steady:
         print("\n| run | strain | MSER cut (strain), bulk | M (A/m) | bulk τ_bulk (Pa) | status |"
-              " wall τ_up + τ_fl (Pa) | status | τ_bulk / (η_f γ̇) |")
-        print("|" + "---|" * 9)
+              " blocking plateau | bulk drift after the cut (%/strain; trend p) | "
+              "wall τ_up + τ_fl (Pa) | status | τ_bulk / (η_f γ̇) |")
+        print("|" + "---|" * 11)
         for r in steady:
             print(f"| {r['name']} | {r['strain']:.2f} | {r['cut']:.2f} | {r['M']:.3g} | "
                   f"{r['tau_bulk']:.4g} ± {r['tau_bulk_err']:.2g} | {r['tau_bulk_status']} | "
+                  f"{r['plateau']} | {100 * r['drift']:+.1f} ({r['drift_p']:.2g}) | "
                   f"{r['wall']:.4g} ± {r['wall_err']:.2g} | {r['wall_status']} | "
                   f"{r['tau_bulk'] / (r['eta'] * r['gdot']):.4g} |")
     fitrows = []
