@@ -356,7 +356,10 @@ def case_result(out, case):
     r["drift"] = (tb.trend.slope * len(t) / r["strain"] / tb.mean
                   if tb and tb.trend and np.isfinite(tb.trend.slope) else math.nan)
     r["drift_p"] = tb.trend.p_value if tb and tb.trend else math.nan
-    r["plateau"] = "yes" if tb and tb.converged else "no"   # the blocking plateau was found
+    r["checks"] = ", ".join(  # the checks of mrpost.stats.steady_state that failed
+        w for w, ok in (("MSER cut at the half", tb and tb.transient_ok),
+                        ("no blocking plateau", tb and tb.converged),
+                        ("trend", tb and not (tb.trend and tb.trend.significant))) if not ok) or "–"
     for c, q in res.items():
         r[c] = q.mean if q else math.nan
         r[c + "_err"] = q.err if q else math.nan
@@ -709,13 +712,13 @@ def flow_table(groups, fits, plot=None):
               for r in groups[key]]
     if steady:
         print("\n| run | strain | MSER cut (strain), bulk | M (A/m) | bulk τ_bulk (Pa) | status |"
-              " blocking plateau | bulk drift after the cut (%/strain; trend p) | "
+              " failed checks, bulk | bulk drift after the cut (%/strain; trend p) | "
               "wall τ_up + τ_fl (Pa) | status | τ_bulk / (η_f γ̇) |")
         print("|" + "---|" * 11)
         for r in steady:
             print(f"| {r['name']} | {r['strain']:.2f} | {r['cut']:.2f} | {r['M']:.3g} | "
                   f"{r['tau_bulk']:.4g} ± {r['tau_bulk_err']:.2g} | {r['tau_bulk_status']} | "
-                  f"{r['plateau']} | {100 * r['drift']:+.1f} ({r['drift_p']:.2g}) | "
+                  f"{r['checks']} | {100 * r['drift']:+.1f} ({r['drift_p']:.2g}) | "
                   f"{r['wall']:.4g} ± {r['wall_err']:.2g} | {r['wall_status']} | "
                   f"{r['tau_bulk'] / (r['eta'] * r['gdot']):.4g} |")
     fitrows = []
@@ -748,15 +751,17 @@ def flow_table(groups, fits, plot=None):
 
 
 def master_curve(pts):
-    """The steady series' tau*(Mn) as power laws tau* = A Mn^p (mrpost.rheology.power_law_fit,
-    weights: the seed scatter), per magnetization level and through all levels together: the
+    """The steady series' field-induced stress against Mn: tau* - 1 = A Mn^p (a Bingham master
+    curve is p = -1, A = Mn*; mrpost.rheology.power_law_fit, weights: the seed scatter), per
+    magnetization level and through all levels together, levels with 3 seeds or more. The
     levels collapse onto one master curve when the joint fit's chi2/dof is that of the
     separate ones (~1). Returns {col: joint fit}."""
     out = {}
-    steady = [d for d in pts.values() if "strain" in d["level"] and d["tau_star"]]
+    steady = [d for d in pts.values() if "strain" in d["level"] and d["tau_star"]
+              and d["n"] >= len(SEEDS)]
     if not steady:
         return out
-    print("\n| τ*(Mn) = A Mn^p, steady runs | stress | points | p | A | χ² (dof) |")
+    print("\n| τ* − 1 = A Mn^p, steady runs, 3 seeds | stress | points | p | A | χ² (dof) |")
     print("|---|---|---|---|---|---|")
     for col in ("tau_bulk", "wall"):
         groups = {}
@@ -767,7 +772,8 @@ def master_curve(pts):
         for name, ds in groups.items():
             if len(ds) < 2:
                 continue
-            f = rheology.power_law_fit([d["Mn"] for d in ds], [d["tau_star"][col][0] for d in ds],
+            f = rheology.power_law_fit([d["Mn"] for d in ds],
+                                       [d["tau_star"][col][0] - 1 for d in ds],
                                        [d["tau_star"][col][1] for d in ds])
             if name == "all levels together" or len(groups) == 1:
                 out[col] = f
@@ -818,8 +824,8 @@ def plot_mason(pts, path, fits=None, master=None):
         f = (master or {}).get(col)
         if f is not None:
             x = np.geomspace(f.xmin, f.xmax, 50)
-            ax.plot(x, f(x), "k--", lw=1, label=f"τ* = {f.prefactor:.3g} Mn^{f.exponent:.2f}"
-                    f" (steady, all levels; χ² {f.chi2:.2g}, dof {f.dof})")
+            ax.plot(x, 1 + f(x), "k--", lw=1, label=f"τ* = 1 + {f.prefactor:.3g} Mn^"
+                    f"{f.exponent:.2f} (steady, 3 seeds; χ² {f.chi2:.2g}, dof {f.dof})")
         ax.axhline(1.0, color="k", ls=":", lw=0.8)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xscale("log")
