@@ -6,6 +6,7 @@ Mason-number master curve; and the cost of lubrication, field off and on, side b
 
   study_lubrication.py run   --out OUT --sets SET,SET,... [--jobs 2] [--only REGEX]
   study_lubrication.py table --out OUT --sets SET,... [--plot doc/study_lubrication.png]
+                             [--mason doc/study_lubrication_steady.png]
   study_lubrication.py cost  --out study_lub_cost [--steps 3000] [--repeat 3]
 
 `run`: each case is a one-run sweep.py folder OUT/<case>/ (sweep.SweepPlan, run by
@@ -806,7 +807,8 @@ def plot_mason(pts, path, fits=None, master=None):
             r, e, _ = d["tau_star"][col]
             mk, c, mfc = look(d)
             ax.errorbar([d["Mn"]], [r], yerr=_e([e]), fmt=mk, color=c, capsize=3, mfc=mfc)
-            lab = f"{d['level'].replace(' strain', ' strain, steady runs')}" + (
+            lab = d["level"] + (f", {d['n']} seed{'s' if d['n'] > 1 else ''}"
+                                if "strain" in d["level"] else "") + (
                 ", no lubrication" if d["lub"] == "no" else "")
             if "strain" not in d["level"]:
                 lab += ", 10 µs"
