@@ -9,15 +9,14 @@ namespace MR {
 
 namespace {
 
-// Partner j of i within the dipole cutoff half_cutf (R_i + R_j), not coincident: its
-// del = x_i - x_j, |del|^2 and sigma = R_i + R_j (the contact guard).
-inline bool in_reach(const DipoleAtoms &a, int i, int j, double half_cutf, double *del,
-                     double &rsq, double &sigma)
+// A sphere at xj (radius Rj) within the dipole cutoff half_cutf (R_i + R_j) of one at xi,
+// not coincident: their del = x_i - x_j, |del|^2 and sigma = R_i + R_j (the contact guard).
+inline bool in_reach(const double *xi, const double *xj, double Ri, double Rj,
+                     double half_cutf, double *del, double &rsq, double &sigma)
 {
-  const double *xi = a.x[i], *xj = a.x[j];
   del[0] = xi[0] - xj[0], del[1] = xi[1] - xj[1], del[2] = xi[2] - xj[2];
   rsq = dot3(del, del);
-  sigma = a.radius[i] + a.radius[j];
+  sigma = Ri + Rj;
   const double rc = half_cutf * sigma;
   return rsq < rc * rc && rsq != 0.0;
 }
@@ -42,7 +41,8 @@ void local_field(const DipoleAtoms &a, int i, const int *jlist, int jnum, int ne
     const double *mj = a.mom[j];
     if (mj[0] == 0.0 && mj[1] == 0.0 && mj[2] == 0.0) continue;
     double del[3], rsq, sigma;
-    if (!in_reach(a, i, j, half_cutf, del, rsq, sigma)) continue;
+    if (!in_reach(a.x[i], a.x[j], a.radius[i], a.radius[j], half_cutf, del, rsq, sigma))
+      continue;
     add_dipole_H(del, rsq, mj, sigma, H);
   }
 }
@@ -143,10 +143,8 @@ void DipoleTensors::build(double *const *mom, double *H)
     for (int jj = 0; jj < nj; ++jj) {
       const int j = jlist[jj];
       const double *xj = &xs_[4 * j];
-      const double del[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-      const double rsq = dot3(del, del);
-      const double sigma = Ri + std::fabs(xj[3]), rc = half_cutf * sigma;
-      if (!(rsq < rc * rc && rsq != 0.0)) continue;  // in_reach
+      double del[3], rsq, sigma;
+      if (!in_reach(xi, xj, Ri, std::fabs(xj[3]), half_cutf, del, rsq, sigma)) continue;
       // add_dipole_H's terms, the guard r_eval = max(r, sigma)
       const double rinv = 1.0 / std::sqrt(rsq);
       const double ie = rsq > sigma * sigma ? rinv : 1.0 / sigma;

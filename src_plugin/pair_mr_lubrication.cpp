@@ -73,7 +73,6 @@ PairMRLubrication::PairMRLubrication(LAMMPS *lmp)
 PairMRLubrication::~PairMRLubrication()
 {
   MR::free_pair_tables(lmp, this);
-
 }
 
 void PairMRLubrication::settings(int narg, char **arg)
