@@ -412,6 +412,7 @@ def plot(out, fig_path, ref=None):
     S = summary(out)
     fig, axs = plt.subplots(1, 3, figsize=(14, 4.4))
     mk = {"paper": "o", "demag": "s", "physical": "D"}
+    R = summary(ref, ("main", "off")) if ref else None   # the second study, read once
     for i, model in enumerate(MODELS):
         for j, V in enumerate(RATES):
             last = j == len(RATES) - 1       # the highest rate: solid line, filled markers
@@ -424,7 +425,6 @@ def plot(out, fig_path, ref=None):
         B, y, _ = curve(S, model, RATES[-1], "Mp")
         axs[2].plot(B, y / M_SAT, mk[model] + "-", color=f"C{i}", label=LABELS[model])
         if ref:
-            R = summary(ref, ("main", "off"))
             for ax, col in zip(axs, ("dtau_up", "dtau_bulk", "Mp")):
                 B, y, _ = curve(R, model, RATES[-1], col)
                 good = y > 0

@@ -134,7 +134,7 @@ CLASS_KEYS = ("r_mean", "n", "frac_in_chains", "frac_spanning", "mean_contacts",
 SIZE_BINS = (2, 3, 5, 10, 20, 50, 100, 10 ** 9)     # chain-size bins [2], [3, 4], ...
 
 
-def run_dir(out, name, seed):
+def run_dir(out, name, seed, V):
     return out / f"{name}_s{seed}" / sweep.run_name("on", float(V))
 
 
@@ -150,14 +150,14 @@ def edges_for(name):
     return class_edges() if name == "poly" else np.array([R_MIN, R_MAX])
 
 
-def run_result(out, name, seed, t_run):
+def run_result(out, name, seed, t_run, V):
     """Wall stress (steady_state), the chain statistics of the frames in the second half
     and the per-class statistics of one run; None if it is not done.  Two graphs per frame:
     the contact network (every contact, mrpost's default) and the chains (bonds within
     THETA_C of z, mrpost.chains max_bond_angle); chain statistics are the chains'."""
     from mrpost.chains import analyse_frame
     from mrpost.psd import frame_psd
-    rdir = run_dir(out, name, seed)
+    rdir = run_dir(out, name, seed, V)
     if not (rdir / "done").exists():
         return None
     st = sweep.steady_stress(rdir / "stress.txt")
@@ -370,7 +370,7 @@ def plot(R, S, seeds, path):
 
 def table(a, out):
     t_run = float(a.t_run)
-    R = {(n, s): run_result(out, n, s, t_run) for n in CASES for s in a.seeds}
+    R = {(n, s): run_result(out, n, s, t_run, a.V) for n in CASES for s in a.seeds}
     S = summarize(R, a.seeds)
     print_tables(R, S, a.seeds)
     if a.json:
