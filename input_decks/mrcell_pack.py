@@ -409,6 +409,16 @@ def lognormal_mean_volume(median, gsd, rmin, rmax):
         (ndtr(zb - 3 * s) - ndtr(za - 3 * s)) / (ndtr(zb) - ndtr(za))
 
 
+def lognormal_quantile(median, gsd, rmin, rmax):
+    """The inverse CDF u -> r (u in [0, 1]) of the lognormal truncated to [rmin, rmax]
+    (exact truncation); ValueError if the range holds no probability."""
+    mu, s = math.log(median), math.log(gsd)
+    ca, cb = ndtr((math.log(rmin) - mu) / s), ndtr((math.log(rmax) - mu) / s)
+    if not cb > ca:
+        raise ValueError(f"[--rmin, --rmax] = [{rmin:g}, {rmax:g}] holds no probability")
+    return lambda u: np.exp(mu + s * ndtri(ca + u * (cb - ca)))
+
+
 def sample_radii(psd, phi, volume, seed, Rp=2e-6, median=None, gsd=None, rmin=None,
                  rmax=None, table=None):
     """Radii (N,) whose total volume is closest to phi * volume, for a distribution."""
@@ -439,17 +449,13 @@ def sample_radii(psd, phi, volume, seed, Rp=2e-6, median=None, gsd=None, rmin=No
     rmin, rmax = lognormal_bounds(median, gsd, rmin, rmax)
     if not (0 < rmin < rmax):
         raise ValueError(f"need 0 < --rmin < --rmax, got {rmin:g}, {rmax:g}")
-    mu, s = math.log(median), math.log(gsd)
-    ca, cb = ndtr((math.log(rmin) - mu) / s), ndtr((math.log(rmax) - mu) / s)
-    if not cb > ca:
-        raise ValueError(f"[--rmin, --rmax] = [{rmin:g}, {rmax:g}] holds no probability")
+    quantile = lognormal_quantile(median, gsd, rmin, rmax)
     rng = np.random.default_rng(int(seed) % 2 ** 63)
     vmean = lognormal_mean_volume(median, gsd, rmin, rmax)
     out = np.empty(0)
     while _volume(out).sum() < target or len(out) == 0:
         m = int(1.1 * target / vmean) + 64
-        z = ndtri(ca + rng.random(m) * (cb - ca))     # inverse CDF: exact truncation
-        out = np.concatenate([out, np.clip(np.exp(mu + s * z), rmin, rmax)])
+        out = np.concatenate([out, np.clip(quantile(rng.random(m)), rmin, rmax)])
     cum = np.cumsum(_volume(out))
     k = int(np.searchsorted(cum, target))           # cum[k] >= target
     if k > 0 and target - cum[k - 1] < cum[k] - target:

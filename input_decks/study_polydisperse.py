@@ -42,7 +42,6 @@ from types import SimpleNamespace
 
 import numpy as np
 from scipy.optimize import brentq
-from scipy.special import ndtr, ndtri
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -97,10 +96,8 @@ def check_time_step(dt=float(DT), rmin=R_MIN, limit=0.2):
 
 def class_edges():
     """Number quartiles of the truncated parent lognormal (radius, m)."""
-    mu, s = math.log(MEDIAN), math.log(GSD)
-    ca, cb = ndtr((math.log(R_MIN) - mu) / s), ndtr((math.log(R_MAX) - mu) / s)
     q = np.linspace(0.0, 1.0, N_CLASSES + 1)
-    e = np.exp(mu + s * ndtri(ca + q * (cb - ca)))
+    e = mrcell_pack.lognormal_quantile(MEDIAN, GSD, R_MIN, R_MAX)(q)
     e[0], e[-1] = R_MIN, R_MAX
     return e
 
