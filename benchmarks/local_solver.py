@@ -23,7 +23,6 @@ times follow the load; the CPU times (user + sys of each run, less that of a one
 the same case: the start-up, the data file and the cold start) are printed beside them."""
 import argparse
 import os
-import re
 import resource
 from pathlib import Path
 
@@ -135,13 +134,12 @@ def main():
         if a.cases and str(k) not in a.cases.split(","):
             continue
         v = mb.shear_cell(a.steps, magnetism="local", nthermo=5, extra=thermo, **case)
-        wall, out, log = mb.run(mb.LIGGGHTS, mb.DECK, wd / f"case{k}", variables=v)
-        num = r"([-+.\deE]+)"   # thermo rows only (the deck's other output has words)
-        rows = re.findall(rf"^\s+(\d+)\s+{num}\s+{num}\s+{num}\s*$", out, re.M)
+        _, _, log = mb.run(mb.LIGGGHTS, mb.DECK, wd / f"case{k}", variables=v)
+        th = runner.thermo_blocks(log)[-1]
         label = " ".join(f"{key} {val}" for key, val in case.items())
         print(f"{label}: loop {mb.parse_log(log)['loop']:.3f} s")
-        for step, sweeps, res, bad in rows:
-            print(f"   step {step:>4}: sweeps {float(sweeps):5.0f}  residual {float(res):.3g}")
+        for step, sweeps, res in zip(th["Step"], th["mag[1]"], th["mag[2]"]):
+            print(f"   step {int(step):>4}: sweeps {sweeps:5.0f}  residual {res:.3g}")
 
 
 if __name__ == "__main__":
