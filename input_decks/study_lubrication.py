@@ -349,7 +349,7 @@ def case_result(out, case):
     eta = float(case.vars.get("eta", 1e-3))
     r = dict(name=case.name, group=case.group, field=case.field, V=case.V, gdot=case.V / LZ,
              eta=eta, St=stokes_number(eta, case.V), phi=float(m.group(1)) if m else math.nan,
-             tau_fl=tau_fl, t_end=float(t[-1]), strain=float(t[-1]) * case.V / LZ,
+             tau_fl=tau_fl, strain=float(t[-1]) * case.V / LZ,
              M=float(np.mean(ex["lubst_mz"])) / (4.0 / 3.0 * math.pi * RP ** 3) if n else math.nan,
              cut=res["tau_bulk"].t_transient * case.V / LZ if res["tau_bulk"] else math.nan,
              dPdt=dPdt, closure=closure, closure_err=closure_err)
@@ -407,15 +407,11 @@ def off_summary(groups):
         d = dict(key=key, n=len(rs), phi=float(np.mean([r["phi"] for r in rs])),
                  St=rs[0]["St"], gdot=rs[0]["gdot"], eta=rs[0]["eta"],
                  strain=float(np.mean([r["strain"] for r in rs])),
-                 cut=float(np.mean([r["cut"] for r in rs])), status=statuses(rs, "tau_bulk"),
-                 wstatus=statuses(rs, "wall"))
+                 cut=float(np.mean([r["cut"] for r in rs])), status=statuses(rs, "tau_bulk"))
         for c in ("wall", "tau_bulk", "tau_pv", "tau_sl", "bulk_zx", "asym", "D"):
             for r, f in zip(rs, tf):
                 r["_" + c] = r.get(c, math.nan) / f
             d[c], d[c + "_err"] = seed_mean(rs, "_" + c)
-            d[c + "_run_err"] = float(np.mean([r.get(c + "_err", math.nan) / f
-                                               for r, f in zip(rs, tf)]))
-        d["seeds"] = [r["_tau_bulk"] for r in rs]
         out[key] = d
     return out
 
@@ -667,9 +663,7 @@ def flow_table(groups, fits, plot=None):
             if not rr:
                 d[c] = d[c + "_err"] = math.nan
                 d[c + "_status"] = "–"
-                d[c + "_n"] = 0
                 continue
-            d[c + "_n"] = len(rr)
             d[c], d[c + "_err"] = seed_mean(rr, c)
             if len(rr) == 1:
                 d[c + "_err"] = rr[0][c + "_err"]
