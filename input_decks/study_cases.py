@@ -24,12 +24,18 @@ from pathlib import Path
 
 import sweep
 from mrpost import runner
+from mrpost.io import read_ave_time
 
 
-def folder_result(d):
+def folder_result(d, V=None):
     """Steady stress (sweep.steady_stress: mrpost's estimator), wall and loop time of the
-    one-run sweep folder d (None: not run)."""
-    runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
+    one-run sweep folder d (None: not run); V: the wall speed of its run (default: its one
+    on_V* folder). 'stress' and 'log' are the run's stress table and log as read, for the
+    callers that take more from them."""
+    if V is not None:
+        runs = [p for p in [d / sweep.run_name("on", float(V))] if p.is_dir()]
+    else:
+        runs = [p for p in d.glob("on_V*") if p.is_dir()] if d.exists() else []
     if not runs:
         return None
     r = runs[0]
@@ -44,11 +50,12 @@ def folder_result(d):
             marker, note = r / "failed", "all steps done, failed after the run"
         else:
             return None
-    st = sweep.steady_stress(r / "stress.txt")
+    tab = read_ave_time(r / "stress.txt")
+    st = sweep.steady_stress(tab)
     if st is None:
         return None
     res = dict(tau=st.mean, tau_err=st.err, n_blocks=st.n_blocks, t_transient=st.t_transient,
-               steady=st.steady, note=note)
+               steady=st.steady, note=note, stress=tab, log=log)
     res["wall_s"] = json.loads(marker.read_text()).get("wall_s", float("nan"))
     try:
         t = runner.loop_timings(log)
@@ -71,14 +78,17 @@ def case_plan(out, name, seed, case_vars, a):
                            vars=variables, report=120, **kw)
 
 
-def run_all(out, cases, seeds, a, order=None):
+def run_all(out, cases, seeds, a, order=None, interleave=False):
     """cases: {name: [var=value, ...]}; runs the missing (case, seed) pairs, a.jobs at a
-    time, each one's progress in OUT/<case>_s<seed>.sweep.txt."""
-    todo = [(n, s) for n in (order or cases) for s in seeds]
+    time, each one's progress in OUT/<case>_s<seed>.sweep.txt; interleave: seeds outermost
+    (every case advances; a stopped study has whole seeds)."""
+    names = order or cases
+    todo = ([(n, s) for s in seeds for n in names] if interleave
+            else [(n, s) for n in names for s in seeds])
     plans = [case_plan(out, n, s, cases[n], a) for n, s in todo]
     rcs = sweep.run_sweeps(plans, a.jobs, [out / f"{n}_s{s}.sweep.txt" for n, s in todo])
     if any(rcs):
-        print("some cases failed:", rcs)
+        print("some runs failed or were stopped:", dict(zip(todo, rcs)))
     return rcs
 
 
@@ -127,7 +137,9 @@ def table(out, names, seeds, ref, labels=None, speed_base=None):
             print(f"  {n}_s{s}: {r['every_line']}" + (f"   [{r['note']}]" if r["note"] else ""))
 
 
-def common_args(ap):
+def common_args(ap, table_flag=True):
+    """The options of every study of one-run case folders; table_flag: --table (a study
+    with its own run/table command goes without)."""
     ap.add_argument("--out", required=True)
     ap.add_argument("--V", default="0.488")
     ap.add_argument("--t_run", default="50e-6")
@@ -137,7 +149,8 @@ def common_args(ap):
                     help="in.shear_cell -var for every case")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--binary", default=os.environ.get("MR_LIGGGHTS"))
-    ap.add_argument("--table", action="store_true")
+    if table_flag:
+        ap.add_argument("--table", action="store_true")
 
 
 def main(argv=None):

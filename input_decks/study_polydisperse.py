@@ -20,7 +20,8 @@ checked for the smallest sphere before any run (:func:`check_time_step`): dt mus
 setup guard looks at Rp and Rw only).
 
 `run`: each (case, seed) is a one-run sweep folder OUT/<case>_s<seed>/ (study_cases.case_plan:
-a typed sweep.SweepPlan), run by sweep.run_sweeps, --jobs at a time; resumable.
+a typed sweep.SweepPlan), run by study_cases.run_all, --jobs at a time, the seeds outermost;
+resumable.
 
 `table` (also printed after `run`): per run the steady wall and bulk stress
 (sweep.steady_stress = mrpost.stats.steady_state of v_tau_up, v_tau_bulk) and, from the dump
@@ -81,13 +82,8 @@ CASES = {
 }
 
 
-def rayleigh_time(r, rho=RHO, E=E, nu=NU):
-    """The Rayleigh time LIGGGHTS' check/timestep/gran and the deck's guard use."""
-    return math.pi * r * math.sqrt(rho * 2 * (1 + nu) / E) / (0.1631 * nu + 0.8766)
-
-
 def check_time_step(dt=float(DT), rmin=R_MIN, limit=0.2):
-    frac = dt / rayleigh_time(rmin)
+    frac = dt / sweep.rayleigh_time(rmin, RHO, E, NU)
     if frac >= limit:
         raise SystemExit(f"dt {dt:g} s is {100 * frac:.1f} % of the Rayleigh time of the "
                          f"smallest sphere (r = {rmin:g} m): above {100 * limit:.0f} %")
@@ -103,8 +99,8 @@ def class_edges():
 
 
 def args_for(a):
-    return SimpleNamespace(V=a.V, t_run=a.t_run, dt=a.dt, var=COMMON + list(a.var),
-                           binary=a.binary)
+    """The options with the study's settings before the user's --var (which win)."""
+    return SimpleNamespace(**dict(vars(a), var=COMMON + list(a.var)))
 
 
 def run(a, out):
@@ -112,13 +108,7 @@ def run(a, out):
     print(f"poly: lognormal median {MEDIAN:.6e} m, gsd {GSD}, [{R_MIN:g}, {R_MAX:g}] m, "
           f"<a^3>^(1/3) = {(mean_volume(MEDIAN) * 3 / (4 * math.pi)) ** (1 / 3):.6e} m; "
           f"dt = {100 * frac:.1f} % of the smallest sphere's Rayleigh time", flush=True)
-    ca = args_for(a)
-    todo = [(n, s) for s in a.seeds for n in CASES]      # interleaved: both cases advance
-    plans = [study_cases.case_plan(out, n, s, CASES[n], ca) for n, s in todo]
-    rcs = sweep.run_sweeps(plans, a.jobs, [out / f"{n}_s{s}.sweep.txt" for n, s in todo])
-    if any(rcs):
-        print("some runs failed or were stopped:", dict(zip(todo, rcs)))
-    return rcs
+    return study_cases.run_all(out, CASES, a.seeds, args_for(a), interleave=True)
 
 
 # ----------------------------------------------------------------- analysis
@@ -148,20 +138,19 @@ def edges_for(name):
 
 
 def run_result(out, name, seed, t_run, V):
-    """Wall stress (steady_state), the chain statistics of the frames in the second half
-    and the per-class statistics of one run; None if it is not done.  Two graphs per frame:
-    the contact network (every contact, mrpost's default) and the chains (bonds within
-    THETA_C of z, mrpost.chains max_bond_angle); chain statistics are the chains'."""
+    """Wall stress (study_cases.folder_result), bulk stress, the chain statistics of the
+    frames in the second half and the per-class statistics of one run; None if it is not
+    done.  Two graphs per frame: the contact network (every contact, mrpost's default) and
+    the chains (bonds within THETA_C of z, mrpost.chains max_bond_angle); chain statistics
+    are the chains'."""
     from mrpost.chains import analyse_frame
     from mrpost.psd import frame_psd
-    rdir = run_dir(out, name, seed, V)
-    if not (rdir / "done").exists():
+    st = study_cases.folder_result(out / f"{name}_s{seed}", V)
+    if st is None:
         return None
-    st = sweep.steady_stress(rdir / "stress.txt")
-    bulk = sweep.steady_stress(rdir / "stress.txt", "tau_bulk")
-    tab = sweep.read_table(rdir / "stress.txt")
-    log = (rdir / "log.liggghts").read_text(errors="replace")
-    frames = frames_of(rdir, 0.5 * t_run)
+    tab, log = st["stress"], st["log"]
+    bulk = sweep.steady_stress(tab, "tau_bulk")
+    frames = frames_of(run_dir(out, name, seed, V), 0.5 * t_run)
     per, classes, sizes = [], [], {}
     for fr in frames:
         net = analyse_frame(fr)
@@ -183,8 +172,8 @@ def run_result(out, name, seed, t_run, V):
             c["net_contacts"] = cn["mean_contacts"]
         classes.append(cl)
     return dict(
-        name=name, seed=seed, tau=st.mean, tau_err=st.err, steady=st.steady,
-        t_transient=st.t_transient, tau_bulk=bulk.mean, tau_bulk_err=bulk.err,
+        name=name, seed=seed, tau=st["tau"], tau_err=st["tau_err"], steady=st["steady"],
+        t_transient=st["t_transient"], tau_bulk=bulk.mean, tau_bulk_err=bulk.err,
         n_mr=int(per[0]["n_particles"]) if per else 0, n_frames=len(frames),
         t=tab["v_time"].tolist(), tau_t=tab["v_tau_up"].tolist(),
         ts_warnings=sum("time-step is" in ln for ln in log.splitlines()
@@ -386,15 +375,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("what", choices=("run", "table"))
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--seeds", type=int, nargs="+", default=list(SEEDS))
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--V", default=V)
-    ap.add_argument("--t_run", default=T_RUN)
-    ap.add_argument("--dt", default=DT)
-    ap.add_argument("--var", action="append", default=[], metavar="NAME=VALUE",
-                    help="extra in.shear_cell -var for every run")
-    ap.add_argument("--binary", default=sweep.default_binary())
+    study_cases.common_args(ap, table_flag=False)
+    ap.set_defaults(seeds=list(SEEDS), V=V, t_run=T_RUN, dt=DT)
     ap.add_argument("--plot")
     ap.add_argument("--json")
     a = ap.parse_args(argv)

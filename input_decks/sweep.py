@@ -50,7 +50,7 @@ import numpy as np
 
 import mrtable
 from mrpost import contract, runner, stats
-from mrpost.io import read_ave_time
+from mrpost.io import Table, read_ave_time
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -65,8 +65,9 @@ def read_table(path):
 
 
 def steady_stress(path, column="tau_up"):
-    """mrpost.stats.steady_state of a run's stress table column (None: too few rows)."""
-    tab = read_ave_time(path)
+    """mrpost.stats.steady_state of a run's stress table column (None: too few rows); path:
+    the table's file or the mrpost.io.Table read from it (several columns, one read)."""
+    tab = path if isinstance(path, Table) else read_ave_time(path)
     try:
         return stats.steady_state(tab[column], t=tab["time"] if "time" in tab else None)
     except ValueError:
@@ -172,6 +173,13 @@ def write_csv(out, runs, name="sweep.csv"):
 
 # ----------------------------------------------------------------- diagnosis
 TS_WARN = re.compile(r"time-step is ([0-9.]+) % of (rayleigh|hertz) time")
+
+
+def rayleigh_time(r, rho=7500.0, E=200e9, nu=0.29):
+    """LIGGGHTS' Rayleigh time of a sphere of radius r (s), which fix check/timestep/gran and
+    the deck's setup guard compare dt with (defaults: the deck's rho, E and Poisson ratio):
+    pi r sqrt(rho / G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu))."""
+    return math.pi * r * math.sqrt(rho * 2 * (1 + nu) / E) / (0.1631 * nu + 0.8766)
 
 
 def _text(p):

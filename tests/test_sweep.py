@@ -311,3 +311,65 @@ def test_studies_call_the_sweep_as_a_library(tmp_path, monkeypatch):
                for p in seen)
     assert seen[1].vars["seed"] == "2" and seen[1].vars["every"] == "5"
     assert seen[1].vars["mode"] == "local"
+
+
+def test_run_all_orders_and_polydisperse_uses_it(tmp_path, monkeypatch):
+    """run_all: cases outermost by default, seeds outermost with interleave; the polydisperse
+    study runs through it with its settings before the user's --var (which win)."""
+    import study_cases
+    import study_polydisperse
+    seen = []
+    monkeypatch.setattr(sweep, "run_sweeps", lambda plans, jobs=1, streams=None:
+                        seen.extend(plans) or [0] * len(plans))
+    a = argparse.Namespace(V="0.488", t_run="1e-6", dt="2e-10", var=[], jobs=2, binary=None)
+    cases = {"a": ["mode=local"], "b": ["mode=external"]}
+    study_cases.run_all(tmp_path, cases, [1, 2], a)
+    study_cases.run_all(tmp_path, cases, [1, 2], a, interleave=True)
+    assert [p.out.name for p in seen] == ["a_s1", "a_s2", "b_s1", "b_s2",
+                                          "a_s1", "b_s1", "a_s2", "b_s2"]
+    seen.clear()
+    a.var, a.seeds = ["every=10"], [3, 4]
+    study_polydisperse.run(a, tmp_path)
+    assert [p.out.name for p in seen] == ["mono_s3", "poly_s3", "mono_s4", "poly_s4"]
+    assert all(p.vars["every"] == "10" and p.vars["ndump"] == str(study_polydisperse.NDUMP)
+               for p in seen)
+    assert seen[1].vars["psd"] == "lognormal" and seen[0].vars["psd"] == "mono"
+
+
+def test_folder_result_reads_the_run_of_the_speed_once(tmp_path):
+    """folder_result(d, V) reads the run at V (not another on_V* folder beside it), with the
+    stress table it read (steady_stress of that table = of the file) and the log."""
+    import study_cases
+    rng = np.random.default_rng(7)
+    for V, level in ((0.1, 3.0), (0.2, 9.0)):
+        rdir = tmp_path / "c_s1" / sweep.run_name("on", V)
+        rdir.mkdir(parents=True)
+        x = level + rng.normal(0, 0.5, 300)
+        rows = "\n".join(f"{500 * (k + 1)} {1e-7 * k:.6g} {v:.10g} {2 * v:.10g}"
+                         for k, v in enumerate(x))
+        (rdir / "stress.txt").write_text("# Time-averaged data for fix stress\n"
+                                         "# TimeStep v_time v_tau_up v_tau_bulk\n" + rows + "\n")
+        (rdir / "log.liggghts").write_text(f"run at {V}\n")
+        (rdir / "done").write_text('{"wall_s": 1.5}\n')
+    for V, level in ((0.1, 3.0), (0.2, 9.0)):
+        r = study_cases.folder_result(tmp_path / "c_s1", V)
+        rdir = tmp_path / "c_s1" / sweep.run_name("on", V)
+        assert r["tau"] == pytest.approx(level, abs=0.3) and r["log"] == f"run at {V}\n"
+        assert r["wall_s"] == 1.5 and len(r["stress"]) == 300
+        for col in ("tau_up", "tau_bulk"):
+            a, b = sweep.steady_stress(r["stress"], col), sweep.steady_stress(
+                rdir / "stress.txt", col)
+            assert (a.mean, a.err, a.t_transient) == (b.mean, b.err, b.t_transient)
+        assert b.mean == pytest.approx(2 * r["tau"], rel=1e-9)    # tau_bulk = 2 tau_up
+    assert study_cases.folder_result(tmp_path / "c_s1", 0.3) is None
+
+
+def test_rayleigh_time_is_liggghts_formula():
+    """t_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766), G = E/(2(1+nu)): 2.12e-9 s for a 2 um
+    iron sphere (doc/model.md), linear in r and in sqrt(rho/E)."""
+    t = sweep.rayleigh_time(2e-6)
+    assert t == pytest.approx(2.12e-9, rel=3e-3)
+    assert sweep.rayleigh_time(1e-6, 4 * 7500.0, 200e9 / 4) == pytest.approx(2 * t, rel=1e-12)
+    G = 200e9 / (2 * 1.25)
+    assert sweep.rayleigh_time(2e-6, nu=0.25) == pytest.approx(
+        3.141592653589793 * 2e-6 * (7500.0 / G) ** 0.5 / (0.1631 * 0.25 + 0.8766), rel=1e-12)
