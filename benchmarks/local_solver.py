@@ -23,7 +23,6 @@ times follow the load; the CPU times (user + sys of each run, less that of a one
 the same case: the start-up, the data file and the cold start) are printed beside them."""
 import argparse
 import os
-import resource
 from pathlib import Path
 
 import mrbench as mb
@@ -48,10 +47,8 @@ TARGET_MAX_ITER = 200   # bounds the cold start; the targets are <= 40 cold and 
 
 def cpu_run(wd, v):
     """mb.run of the deck with the variables v in wd: (log text, CPU seconds of the run)."""
-    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    _, _, log = mb.run(mb.LIGGGHTS, mb.DECK, wd, variables=v)
-    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return log, r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime
+    (_, _, log), cpu = mb.child_cpu(mb.run, mb.LIGGGHTS, mb.DECK, wd, variables=v)
+    return log, cpu
 
 
 def targets(a, wd, thermo):

@@ -19,12 +19,12 @@ not.
 import argparse
 import os
 import platform
-import resource
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "postprocess"))
+import mrbench as mb  # noqa: E402
 from mrpost import runner  # noqa: E402
 
 DECK = ROOT / "input_decks" / "in.shear_cell"
@@ -37,14 +37,12 @@ def one_run(folder, binary, field, lub, steps):
                  "mrdir": str(DECK.parent), "t_run": f"{steps * 2e-10:.6g}",
                  "python": sys.executable}
     cmd = runner.liggghts_command(binary, DECK, variables, screen="none")
-    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    res = runner.run(cmd, folder, stdout="stdout.txt", stderr="stderr.txt")
-    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    res, cpu = mb.child_cpu(runner.run, cmd, folder, stdout="stdout.txt", stderr="stderr.txt")
     if res.returncode:
         raise SystemExit(f"{folder}: rc {res.returncode}: {res.error()}")
     t = runner.loop_timings(res.log_text())
     out = {k: t.get(k, float("nan")) / t["steps"] * 1e3 for k in PARTS}
-    out["cpu_s"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    out["cpu_s"] = cpu
     return out
 
 

@@ -12,7 +12,8 @@
 - `frozen_deck`: the same configuration from a data file with the positions frozen (no
   integrator, no walls moving, no drag): pair-only timing and force snapshots;
 - `run` / `parse_log`: run a binary (mrpost.runner) and read LIGGGHTS' (or LAMMPS') timing
-  split (mrpost.runner.loop_timings).
+  split (mrpost.runner.loop_timings);
+- `child_cpu`: the CPU time of the runs a call makes (getrusage of the child processes).
 
 Geometry (SI, metres). x and y periodic (y periodic is the better-posed option
 of doc/model.md §1; it saves the two flat y walls). z: two walls of spheres,
@@ -24,6 +25,7 @@ Python: the project's venv (.venv/bin/python, which has mrpost).
 import importlib.util
 import math
 import os
+import resource
 import sys
 from pathlib import Path
 
@@ -256,6 +258,16 @@ def run(cmd_binary, script, workdir, np_=1, timeout=3600, log="log.txt", variabl
                            f"{r.output[-3000:]}")
     logtext = r.log_text() or r.output
     return r.wall_s, r.output, logtext
+
+
+def child_cpu(fn, *args, **kwargs):
+    """fn(*args, **kwargs) and the CPU seconds (user + sys) of the child processes it waited
+    for (every rank of an mpirun): on a shared machine the wall clock also counts the time a
+    run waits for a core, the CPU time does not."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = fn(*args, **kwargs)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return out, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 parse_log = runner.loop_timings

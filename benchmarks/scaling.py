@@ -23,7 +23,6 @@ received per exchange, all-gather bytes, memory; and a model of those at 64 and 
 import argparse
 import json
 import re
-import resource
 import sys
 from pathlib import Path
 
@@ -54,12 +53,9 @@ def run_case(case, steps, np_, workdir, base=None):
     case_, _, at = case.partition("@")
     cell, _, sort = case_.partition(":")
     binary = base if at == "base" else mb.LIGGGHTS
-    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     folder = f"{cell}_sort{sort or 'd'}_{at or 'this'}_np{np_}_{steps}"
-    wall, out, log = mb.run(binary, mb.DECK, Path(workdir) / folder, np_=np_,
-                            variables=deck_vars(cell, steps, sort or None))
-    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
+    (wall, out, log), cpu = mb.child_cpu(mb.run, binary, mb.DECK, Path(workdir) / folder,
+                                         np_=np_, variables=deck_vars(cell, steps, sort or None))
     res = dict(cell=case, np=np_, wall=wall, cpu=cpu, **runner.loop_timings(log))
     res["halo"] = runner.halo_stats(log)
     grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", log)

@@ -34,3 +34,16 @@ def test_frozen_deck_and_the_deck_settings(tmp_path):
                                                                        "no", 300)
     assert round(float(v["t_run"]) / float(v["dt"])) == 300
     assert mb.shear_cell(10, magnetism="none")["field"] == "off"
+
+
+def test_child_cpu_counts_the_runs_cpu_not_their_waits():
+    """mrbench.child_cpu: the user + sys seconds of the child processes the call waited for
+    (a child that computes 0.3 s counts, one that sleeps 0.3 s does not), and the result."""
+    import subprocess
+    busy = ("import time\nt = time.process_time()\n"
+            "while time.process_time() - t < 0.3:\n    pass\n")
+    r, cpu = mb.child_cpu(subprocess.run, [sys.executable, "-c", busy])
+    assert r.returncode == 0 and 0.28 < cpu < 1.0
+    r, cpu = mb.child_cpu(subprocess.run, [sys.executable, "-c", "import time; time.sleep(0.3)"])
+    assert r.returncode == 0 and cpu < 0.15
+    assert mb.child_cpu(sum, [1, 2]) == (3, 0.0)
