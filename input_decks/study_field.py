@@ -49,6 +49,7 @@ import study_models  # noqa: E402  (CELLS: the reduced cell)
 import sweep  # noqa: E402
 from mrpost import contract, rheology, stats  # noqa: E402
 from mrpost.constants import MU0, M_SAT  # noqa: E402
+from mrpost.io import read_ave_time  # noqa: E402
 
 MODELS = {
     "paper": {"magnet": "paper"},
@@ -142,24 +143,25 @@ def run(out, sets, jobs, binary, models=None, fields=None, seeds=None):
 
 # ----------------------------------------------------------------------------- analysis
 def run_result(out, case, field, V):
-    """The steady values of one finished run, or None."""
+    """The steady values of one finished run, or None; its stress.txt and mag.txt read once
+    each."""
     rdir = out / case / sweep.run_name(field, V)
     if not (rdir / "done").exists():
         return None
+    st = read_ave_time(rdir / "stress.txt")
+    tab = read_ave_time(rdir / "mag.txt") if (rdir / "mag.txt").exists() else None
     r = {}
     for col in ("tau_up", "tau_bulk"):
-        s = sweep.steady_stress(rdir / "stress.txt", col)
+        s = sweep.steady_stress(st, col)
         r[col], r[col + "_status"] = (s.mean if s else math.nan), contract.status_of(s)
         r[col + "_err"] = s.err if s else math.nan
     for col in ("Mp", "Ms"):
-        s = sweep.steady_stress(rdir / "mag.txt", col) if (rdir / "mag.txt").exists() else None
+        s = sweep.steady_stress(tab, col) if tab is not None else None
         r[col] = s.mean if s else math.nan
-    tab = sweep.read_table(rdir / "mag.txt") if (rdir / "mag.txt").exists() else None
     r["unconverged"] = float(tab["f_mag[6]"][-1]) if tab is not None else math.nan
     # f_mag[1] is 0 on the steps without a solve: per solve, times the solve interval
     every = float(json.loads((rdir / "params.json").read_text())["vars"].get("mag_every", 1))
     r["evals"] = float(np.mean(tab["f_mag[1]"])) * every if tab is not None else math.nan
-    st = sweep.read_table(rdir / "stress.txt")
     r["gdot"] = float(np.mean(st["v_gdot"]))
     r["strain"] = r["gdot"] * float(st["v_time"][-1])
     r["wall_s"] = json.loads((rdir / "done").read_text()).get("wall_s", math.nan)
@@ -271,8 +273,8 @@ def compare(S, pairs, V, cols, name_a, name_b):
                   f"{b['Mp'] / M_SAT:.4g} | {a['Ms']:.4g} | {b['Ms']:.4g} |")
 
 
-def regime_cells(S, model, V, col):
-    _, reg = slopes(S, model, V, col)
+def regime_cells(reg):
+    """The table cells of the regime fits reg (slopes()'s second result)."""
     return [(f"{f.exponent:.3g} ± {f.exponent_err:.2g} (chi2/dof {f.chi2:.2g}/{f.dof})"
              if f else "–") for f in reg.values()]
 
@@ -314,8 +316,8 @@ def table(out, sets=("main", "off", "farfield", "cell"), ref=None):
         print(f"### {col}: between neighbouring fields\n")
         # the neighbours are each model's measured fields (a cut sweep skips some): the
         # columns are every such pair, '–' where a model has no such neighbours
-        loc = {(m, V): {(a, b): (s, se) for a, b, s, se in slopes(S, m, V, col)[0]}
-               for m in MODELS for V in RATES}
+        sl = {(m, V): slopes(S, m, V, col) for m in MODELS for V in RATES}
+        loc = {k: {(a, b): (s, se) for a, b, s, se in v[0]} for k, v in sl.items()}
         pairs = sorted({p for v in loc.values() for p in v})
         print("| model | V (m/s) | " + " | ".join(f"{a:g}-{b:g}" for a, b in pairs) + " |")
         print("|---|---|" + "---|" * len(pairs))
@@ -329,7 +331,7 @@ def table(out, sets=("main", "off", "farfield", "cell"), ref=None):
         print("|---|---|" + "---|" * len(REGIMES))
         for model in MODELS:
             for V in RATES:
-                print(f"| {model} | {V} | " + " | ".join(regime_cells(S, model, V, col)) + " |")
+                print(f"| {model} | {V} | " + " | ".join(regime_cells(sl[model, V][1])) + " |")
         print()
     if ref:
         # ref on the same fields as this study (a cut sweep), and on all of its own
@@ -346,11 +348,10 @@ def table(out, sets=("main", "off", "farfield", "cell"), ref=None):
                                 (f"{ref.name}, all fields", R)):
                     st = [d["strain"] for (k, v), d in X.items()
                           if v == V and k.startswith(f"main_{model}_") and d["n"]]
-                    loc = "; ".join(f"{a:g}-{b:g}: {fmt(sl, se, 3)}"
-                                    for a, b, sl, se in slopes(X, model, V, "dtau_bulk")[0])
+                    neighbours, reg = slopes(X, model, V, "dtau_bulk")
+                    loc = "; ".join(f"{a:g}-{b:g}: {fmt(k, se, 3)}" for a, b, k, se in neighbours)
                     print(f"| {model} | {V} | {name} | {fmt(np.mean(st) if st else math.nan, p=3)}"
-                          f" | " + " | ".join(regime_cells(X, model, V, "dtau_bulk")) +
-                          f" | {loc} |")
+                          f" | " + " | ".join(regime_cells(reg)) + f" | {loc} |")
         print()
         # the same (model, field) in both: this study against ref (b against a in compare)
         both = {**{("ref:" + k, v): d for (k, v), d in R.items()}, **S}
@@ -467,6 +468,19 @@ def plot(out, fig_path, ref=None):
     print(f"figure: {fig_path}")
 
 
+def parse_choice(ap, option, text, kind, allowed, what):
+    """text as kind if it is one of allowed, else the parser's error naming the option and
+    the value."""
+    try:
+        v = kind(text)
+    except ValueError:
+        v = None
+    if v not in allowed:
+        ap.error(f"{option}: {text!r} is not one of the study's {what} "
+                 f"({', '.join(f'{x:g}' for x in allowed)})")
+    return v
+
+
 def main(argv=None):
     global RATES
     ap = argparse.ArgumentParser(description=__doc__,
@@ -492,8 +506,11 @@ def main(argv=None):
     if set(models) - set(MODELS):
         ap.error(f"--models: unknown {sorted(set(models) - set(MODELS))} (paper, demag, "
                  "physical)")
-    fields = [float(f) for f in a.fields.split(",") if f]
-    seeds = [int(v) for v in a.seeds.split(",") if v]
+    # the table reads the full plan: a field or seed outside it would run and never be shown
+    fields = [parse_choice(ap, "--fields", f, float, FIELDS_MT, "fields, mu0 H in mT")
+              for f in a.fields.split(",") if f]
+    seeds = [parse_choice(ap, "--seeds", v, int, SEEDS, "packing seeds")
+             for v in a.seeds.split(",") if v]
     RATES = tuple(float(v) for v in a.rates.split(","))
     COMMON["t_run"] = a.t_run
     out = Path(a.out).resolve()

@@ -70,6 +70,22 @@ def test_study_cases_rejects_bad_cases(tmp_path, args, words):
     assert r.returncode == 2 and all(w in r.stderr for w in words), r.stderr
 
 
+@pytest.mark.parametrize("args,words", [
+    (["--fields", "7.2"], ["--fields", "'7.2'", "7.197", "1000"]),
+    (["--fields", "7.197,x"], ["--fields", "'x'"]),
+    (["--seeds", "4"], ["--seeds", "'4'", "(1, 2, 3)"]),
+    (["--seeds", "1,1.5"], ["--seeds", "'1.5'"]),
+    (["--models", "papr"], ["--models", "'papr'"]),
+])
+def test_study_field_rejects_fields_and_seeds_outside_its_plan(tmp_path, args, words):
+    # the table reads the plan's fields and seeds only: another one would run, never shown
+    r = subprocess.run(["/usr/bin/python3", str(DECKS / "study_field.py"), "run", "--out",
+                        str(tmp_path / "s"), "--sets", "main"] + args,
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and all(w in r.stderr for w in words), r.stderr
+    assert not (tmp_path / "s").exists()
+
+
 @pytest.mark.parametrize("script,args,words", [
     ("stress_pareto.py", ["/tmp/x"], ["'/tmp/x'", "DIR:REF[:LABEL]"]),
     ("pair_builds.py", ["nobinary"], ["'nobinary'", "NAME=BINARY"]),
