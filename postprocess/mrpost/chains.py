@@ -234,6 +234,16 @@ def analyse_clusters(
     test (None = no test on that side). ``max_bond_angle``: contacts count as bonds only
     within this angle (degrees) of z (None: every contact).
     """
+    theta_c = None
+    if max_bond_angle is not None:
+        # checked on every call, also when a frame has no contacts to filter
+        try:
+            theta_c = float(max_bond_angle)
+        except (TypeError, ValueError):
+            theta_c = math.nan
+        if not 0.0 <= theta_c <= 90.0:
+            raise ValueError(f"max_bond_angle must lie in [0, 90] degrees, got "
+                             f"{max_bond_angle!r}")
     pos = np.asarray(pos, float).reshape(-1, 3)
     n = len(pos)
     radius = np.broadcast_to(np.asarray(radius, float), (n,)).copy()
@@ -243,12 +253,10 @@ def analyse_clusters(
         L = box[:, 1] - box[:, 0]
     periodic = tuple(bool(p) for p in periodic)
     pairs = contact_pairs(pos, radius, box, periodic, tol) if n > 1 else np.zeros((0, 2), np.int64)
-    if max_bond_angle is not None and len(pairs):
-        if not 0.0 <= float(max_bond_angle) <= 90.0:
-            raise ValueError(f"max_bond_angle must lie in [0, 90] degrees, got {max_bond_angle}")
+    if theta_c is not None and len(pairs):
         d = _min_image(pos[pairs[:, 1]] - pos[pairs[:, 0]], L, periodic)
         cos = np.abs(d[:, 2]) / np.linalg.norm(d, axis=1)
-        pairs = pairs[cos >= math.cos(math.radians(float(max_bond_angle))) * (1 - 1e-12)]
+        pairs = pairs[cos >= math.cos(math.radians(theta_c)) * (1 - 1e-12)]
     graph = (
         coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
         if n

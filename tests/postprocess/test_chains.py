@@ -1,5 +1,7 @@
 """Cluster analysis on hand-built configurations with exact answers."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -181,3 +183,20 @@ def test_chains_command_max_bond_angle(tmp_path, capsys):
     for extra, size in (([], 3), (["--max-bond-angle", "30"], 2)):
         assert cli.main(["chains", str(path), "--json", "--tol", "0.01", *extra]) == 0
         assert json.loads(capsys.readouterr().out)[0]["max_size"] == size
+
+
+@pytest.mark.parametrize("angle", [95, -1, float("nan"), "x", [30]])
+def test_max_bond_angle_checked_without_contacts(angle):
+    """A bad max_bond_angle is an error on every path: no particle, one particle and two that
+    do not touch (no contacts to filter), as with contacts, and in analyse_frame."""
+    far = np.array([[10e-6, 5e-6, 0.0], [10e-6, 5e-6, 10e-6]])
+    for pos in (np.zeros((0, 3)), far[:1], far, chain(3)):
+        with pytest.raises(ValueError, match=r"max_bond_angle must lie in \[0, 90\] degrees, "
+                                             r"got " + re.escape(repr(angle))):
+            analyse_clusters(pos, R, BOX, PX, max_bond_angle=angle)
+    frame = frame_from(*couette_frame())
+    for types in ((1,), (9,)):              # the frame's particles, and none of that type
+        with pytest.raises(ValueError, match="max_bond_angle must lie in"):
+            analyse_frame(frame, particle_types=types, max_bond_angle=angle)
+    for ok in (0, 90, "30", None):          # the bounds, a number as text, no test
+        analyse_clusters(far, R, BOX, PX, max_bond_angle=ok)
