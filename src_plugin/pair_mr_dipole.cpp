@@ -40,10 +40,17 @@ PairMRDipole::PairMRDipole(LAMMPS *lmp)
   // the virial is tallied per pair: with the own halo the forces on the atoms
   // of other ranks' images are not stored, so f.r would miss them
   no_virial_fdotr_compute = 1;
+  // the moment of the pair forces, sum over pairs of (x_i - x_j) x F_i (this rank's share;
+  // compute mr/pair sums it): the antisymmetric part of the virial, which the symmetric
+  // virial[6] cannot hold. Tallied with the virial, i.e. on the steps it is asked for.
+  nextra = 3;
+  pvector = new double[nextra];
+  for (int k = 0; k < nextra; ++k) pvector[k] = 0.0;
 }
 
 PairMRDipole::~PairMRDipole()
 {
+  delete[] pvector;
   MR::free_pair_tables(lmp, this);
 }
 
@@ -182,6 +189,13 @@ void PairMRDipole::compute(int eflag, int vflag)
   comm_eatom_ = evflag && eflag_atom;
   comm_vatom_ = evflag && vflag_atom;
   if (evaluation_due()) {
+    // every k: the replayed steps report the energy, virial and pvector of this
+    // evaluation, so it tallies them also where this step does not ask for them (pvector
+    // then holds them until the next evaluation)
+    if (set_.every > 1 && !(evflag && eflag_global && vflag_global))
+      ev_setup(eflag | 1, vflag % 4 ? vflag : vflag | 1);
+    if (evflag && vflag_global)
+      for (int k = 0; k < nextra; ++k) pvector[k] = 0.0;
     acc_.assign(6 * (size_t)(halo_ ? nlocal + 1 : nall), 0.0);
     if (own_newton_) {  // ghost entries of eatom/vatom are not cleared with newton off
       for (int i = nlocal; i < nall && comm_eatom_; ++i) eatom[i] = 0.0;
@@ -209,8 +223,8 @@ void PairMRDipole::compute(int eflag, int vflag)
     }
   } else {
     // replay the forces, torques, energy and virial of the last evaluation
-    if (eflag_global) eng_vdwl += saved_eng_;
-    if (vflag_global)
+    if (evflag && eflag_global) eng_vdwl += saved_eng_;
+    if (evflag && vflag_global)
       for (int k = 0; k < 6; ++k) virial[k] += saved_virial_[k];
   }
 
@@ -317,10 +331,20 @@ void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const d
   const double *Fx = batch_.col(B::FX), *Fy = batch_.col(B::FY), *Fz = batch_.col(B::FZ);
   const double *U = batch_.col(B::U);
   const int *bj = batch_.rows();
-  if (evflag)
-    for (int k = 0; k < n; ++k)
-      ev_tally_xyz(i, bj[k], atom->nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k],
-                   dz[k]);
+  if (!evflag) return;
+  const int nlocal = atom->nlocal;
+  for (int k = 0; k < n; ++k)
+    ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k], dz[k]);
+  if (!vflag_global) return;
+  // the moment r_ij x F_i, weighted as ev_tally weights the virial (newton 0: half per owned atom)
+  double s[3] = {0.0, 0.0, 0.0};
+  for (int k = 0; k < n; ++k) {
+    const double w = newton ? 1.0 : 0.5 * ((i < nlocal) + (bj[k] < nlocal));
+    s[0] += w * (dy[k] * Fz[k] - dz[k] * Fy[k]);
+    s[1] += w * (dz[k] * Fx[k] - dx[k] * Fz[k]);
+    s[2] += w * (dx[k] * Fy[k] - dy[k] * Fx[k]);
+  }
+  for (int k = 0; k < 3; ++k) pvector[k] += s[k];
 }
 
 // Own halo (keyword halo, mr_halo.h): the magnetic atoms and periodic images within

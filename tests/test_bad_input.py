@@ -59,6 +59,17 @@ def pair_style(args):
 
 # (id, script, words the ERROR message must contain)
 CASES = [
+    # ---- compute mr/pair
+    ("pair-compute-unknown-style", granular(pre="compute c all mr/pair mr/dipolar"),
+     ["mr/pair", "'mr/dipolar'", "not defined"]),
+    ("pair-compute-no-extras", granular(pre="compute c all mr/pair gran"),
+     ["mr/pair", "'gran'", "no extra quantities"]),
+    ("pair-compute-group", granular(pre="group one id 1\ncompute c one mr/pair mr/dipole"),
+     ["mr/pair", "'one'", "group all"]),
+    ("pair-compute-extra-argument", granular(pre="compute c all mr/pair mr/dipole 1"),
+     ["mr/pair", "one argument", "'1'"]),
+    ("pair-compute-no-style", granular(pre="compute c all mr/pair"),
+     ["mr/pair", "name of a pair style"]),
     # ---- fix mr/faxen
     ("faxen-unknown-keyword", faxen(f"viscosity 1e-3 {COUETTE} colour red"),
      ["mr/faxen", "unknown keyword", "colour"]),
