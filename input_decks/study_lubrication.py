@@ -43,6 +43,9 @@ M). Sets (all y periodic, phi 0.28 unless said):
   steady_01   the same, magnet physical at 0.01 T
   steady_off  field off at 3.92 m/s (St 1.69), 3 strain units, seeds 1 2 3: the check of the
               Stokes-series line eta_r,off(St) that tau* divides by
+  balance     the steady runs at 1.96 m/s (both levels, seeds 1 2 3) continued from their last
+              table row for BALANCE_STEPS steps, rows of BALANCE_NOUT (run --start OUT, the
+              OUT of set steady): the momentum balance with the dipole pair's moment
 SCALED = eta 0.02 Pa s and V 9.3 m/s (gamma_dot 1.34e5 1/s): the paper's Stokes number
 St = rho a^2 gamma_dot / eta = 0.21 at 19x the strain per step; 20 us (2.7 strain units),
 dt 2e-10 s, nout 1000. The sets stokes*, newton*, dense run STRAIN = 4 strain units in
@@ -70,6 +73,7 @@ import argparse
 import math
 import re
 import resource
+import shutil
 import sys
 import time
 from dataclasses import dataclass
@@ -104,6 +108,11 @@ MASON_H = (7957.747, 31830.99)   # A/m: mu0 H = 0.01 T and 0.04 T (physical: M ~
 STEADY_V = (1.96, 2.77, 3.92)
 STEADY_STRAIN = 1.5
 STEADY_OFF_STRAIN = 3.0    # the field-off check at the highest rate (steady after ~3 units)
+# set balance: the steady runs at STEADY_V[0] continued from their last table row (the state
+# at 1.5 strain) for BALANCE_STEPS steps in rows of BALANCE_NOUT, with the moment of the
+# dipole pair forces written (the steady runs predate it)
+BALANCE_STEPS = 90000
+BALANCE_NOUT = 600
 
 
 @dataclass
@@ -113,6 +122,7 @@ class Case:
     V: float
     vars: dict
     field: str = "off"
+    start: str = ""    # the case whose last table row this one continues (--start OUT)
 
     @property
     def group(self):
@@ -129,6 +139,20 @@ def strain_run(eta, V, dt, strain=STRAIN, **kw):
     nout = max(100, int(round(steps / SAMPLES / 100.0)) * 100)
     return dict(ybound="periodic", lubrication="yes", eta=f"{eta:g}", dt=f"{dt:g}",
                 t_run=f"{SAMPLES * nout * dt:.6g}", nout=str(nout), **kw)
+
+
+def steady_levels(s):
+    """(tag, deck vars) of the magnetization levels of set steady or steady_01."""
+    if s == "steady":
+        return [("paper", {}), (f"H{MASON_H[1]:.0f}", dict(
+            magnet="physical", mag_every="50", H=f"{MASON_H[1]:.7g}"))]
+    return [(f"H{MASON_H[0]:.0f}", dict(magnet="physical", mag_every="50",
+                                        H=f"{MASON_H[0]:.7g}"))]
+
+
+def steady_vars(V, seed, kw):
+    return strain_run(1e-3, V, 2e-10, strain=STEADY_STRAIN, phi="0.28", seed=seed, every="50",
+                      **kw)
 
 
 def plan(sets):
@@ -207,16 +231,20 @@ def plan(sets):
                         FLOW_ON, lubrication="yes", seed=1, magnet="physical", mag_every="50",
                         H=f"{H:.7g}"), field="on"))
         elif s in ("steady", "steady_01"):  # field on, 1.5 strain, the slowest rate first
-            levels = ([("paper", {}), (f"H{MASON_H[1]:.0f}", dict(
-                magnet="physical", mag_every="50", H=f"{MASON_H[1]:.7g}"))] if s == "steady"
-                else [(f"H{MASON_H[0]:.0f}", dict(magnet="physical", mag_every="50",
-                                                  H=f"{MASON_H[0]:.7g}"))])
             for seed in SEEDS:
-                for tag, kw in levels:
+                for tag, kw in steady_levels(s):
                     for V in STEADY_V:
-                        out.append(Case(f"steady_{tag}_V{V:g}_s{seed}", V, strain_run(
-                            1e-3, V, 2e-10, strain=STEADY_STRAIN, phi="0.28", seed=seed,
-                            every="50", **kw), field="on"))
+                        out.append(Case(f"steady_{tag}_V{V:g}_s{seed}", V,
+                                        steady_vars(V, seed, kw), field="on"))
+        elif s == "balance":       # the steady runs at 1.96 m/s continued, the moment written
+            for seed in SEEDS:
+                for tag, kw in steady_levels("steady"):
+                    V = STEADY_V[0]
+                    v = steady_vars(V, seed, kw)
+                    t_run = float(v["t_run"]) + BALANCE_STEPS * float(v["dt"])
+                    out.append(Case(f"balance_{tag}_V{V:g}_s{seed}", V, dict(
+                        v, t_run=f"{t_run:.6g}", nout=str(BALANCE_NOUT)), field="on",
+                        start=f"steady_{tag}_V{V:g}_s{seed}"))
         elif s == "steady_off":    # field off at the highest rate: eta_r,off at St 1.69
             for seed in SEEDS:
                 V = STEADY_V[-1]
@@ -225,7 +253,7 @@ def plan(sets):
     known = {"phi", "nolub", "rate", "gap", "long", "paper", "stokes", "stokes_gap", "newton",
              "newton_half", "stokes_gap1", "dtcheck", "gapscan",
              "dense",
-             "flowon", "mason", "steady", "steady_01", "steady_off"}
+             "flowon", "mason", "steady", "steady_01", "steady_off", "balance"}
     bad = set(sets) - known
     if bad:
         raise SystemExit(f"unknown set(s) {sorted(bad)} ({', '.join(sorted(known))})")
@@ -237,8 +265,13 @@ def plan(sets):
 # particles, which balances their pair torques, and the pair torque on the wall spheres); the
 # moment about the lower wall of the Stokes drag on the MR particles, sum (z - zlo) F_drag,x
 # per film volume, and the MR particles' momentum moment P = sum m (z - zlo) v_x per film
-# volume (virial theorem: wall = bulk zx - stresslet + D - dP/dt); and the mean moment m_z of
-# the MR particles (for the Mason number)
+# volume (virial theorem: wall = bulk zx - stresslet + D - dP/dt); the mean moment m_z of
+# the MR particles (for the Mason number); and, at the end, the moment of the dipole pair
+# forces per film volume (compute mr/pair, its y component: the dipole pair's antisymmetric
+# part, 0 without the pair) and the whole antisymmetric part A, which adds it to the torque
+# term where the pair applies no torques (torque no: the drag torque does not hold it; with
+# torque yes its torques balance it and the drag torque does: not added twice). The contacts'
+# and lubrication's tangential forces apply their torques and stay in the torque term.
 EXTRA = """# study_lubrication.py: torques, drag moment and mean moment, one row per nout steps
 compute         lubst_tqy walls property/atom tqy
 compute         lubst_tqw walls reduce sum c_lubst_tqy
@@ -253,20 +286,57 @@ compute         lubst_m mr property/atom mass
 variable        lubst_pm atom c_lubst_m*(z-v_zlo)*vx
 compute         lubst_psum mr reduce sum v_lubst_pm
 variable        lubst_P equal c_lubst_psum/(${Lx}*${Ly}*(v_zhi-v_zlo))
+variable        lubst_dip_yes equal 1
+variable        lubst_dip_no equal 0
+variable        lubst_dip equal v_lubst_dip_${magnetic_pair}
+if "${lubst_dip} > 0" then "compute lubst_mom all mr/pair mr/dipole" &
+  "variable lubst_Adip equal c_lubst_mom[2]/(${Lx}*${Ly}*(v_zhi-v_zlo))" &
+  else "variable lubst_Adip equal 0"
+variable        lubst_free_yes equal 0
+variable        lubst_free_no equal 1
+variable        lubst_A equal v_lubst_asym+v_lubst_free_${torque}*v_lubst_Adip
 variable        lubst_step equal step
 fix             lubst_x all ave/time 1 ${nout} ${nout} v_time f_drag[5] c_lubst_tqw &
-                c_lubst_mz v_lubst_asym v_lubst_D v_lubst_P file extra_${lubst_step}.txt
+                c_lubst_mz v_lubst_asym v_lubst_D v_lubst_P v_lubst_Adip v_lubst_A &
+                file extra_${lubst_step}.txt
 """
 
 
-def run(out, cases, jobs, binary):
-    """Each case a one-run SweepPlan; run_sweeps runs them `jobs` at a time (resumable)."""
+def seed_continuation(src, plan, nout):
+    """The folder of a case that continues the finished run src: its restart on the last table
+    row as restart.<step>, the header of its table and the new run's params.json; sweep then
+    resumes it there. The rows of the continuation alone make its tables."""
+    run = plan.runs()[0]
+    dst = plan.out / run["run"]
+    if (dst / contract.PARAMS_FILE).exists():
+        return                                  # seeded before (and maybe run)
+    if not (src / "done").exists():
+        raise SystemExit(f"{src}: not a finished run, nothing to continue")
+    step, f = max((sweep.mrtable.restart_step(src / w), src / w) for w in sweep.mrtable.WINDOW)
+    if not step or step % nout:
+        raise SystemExit(f"{f}: step {step} is not on a row of every {nout} steps")
+    dst.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(f, dst / f"restart.{step}")
+    head = [ln for ln in (src / "stress.txt").read_text().splitlines(True) if ln.startswith("#")]
+    (dst / "stress.txt").write_text("".join(head[:2]))
+    sweep.write_params(dst, plan, run)
+
+
+def run(out, cases, jobs, binary, start=None):
+    """Each case a one-run SweepPlan; run_sweeps runs them `jobs` at a time (resumable).
+    start: the OUT of the runs that cases with a `start` continue."""
     out.mkdir(parents=True, exist_ok=True)
     extra = out / "extra_study.in"
     extra.write_text(EXTRA)
     plans = [sweep.SweepPlan(out=out / c.name, V=[c.V], fields=[c.field], binary=binary,
                              vars=dict(c.vars, extra=str(extra)), report=300.0)
              for c in cases]
+    for c, p in zip(cases, plans):
+        if c.start:
+            if start is None:
+                raise SystemExit(f"{c.name} continues {c.start}: give --start OUT of that set")
+            seed_continuation(Path(start) / c.start / sweep.run_name(c.field, c.V), p,
+                              int(c.vars["nout"]))
     t0 = time.time()
     rcs = sweep.run_sweeps(plans, jobs=jobs, streams=[str(out / f"{c.name}.sweep.txt")
                                                       for c in cases])
@@ -324,9 +394,14 @@ def case_result(out, case):
     if n:
         # the zx component of the pair virial (the traction on a z plane, what the walls
         # feel): the xz one of compute pressure plus the antisymmetric part, which is minus
-        # the pair torques (angular momentum of each pair interaction)
-        series["bulk_zx"] = tab["tau_bulk"][:n] + ex["lubst_asym"][:n]
-        series["asym"] = ex["lubst_asym"][:n]
+        # the pair torques (angular momentum of each pair interaction), plus, where the
+        # dipole pair applies no torques, the moment of its forces (lubst_A; runs before it
+        # have the torque term only)
+        asym = ex["lubst_A"] if "lubst_A" in ex else ex["lubst_asym"]
+        series["bulk_zx"] = tab["tau_bulk"][:n] + asym[:n]
+        series["asym"] = asym[:n]
+        if "lubst_Adip" in ex:
+            series["Adip"] = ex["lubst_Adip"][:n]
         if "lubst_D" in ex:
             # virial theorem: wall (with the carrier) = bulk zx - stresslet + drag moment
             series["D"] = ex["lubst_D"][:n]
@@ -507,7 +582,7 @@ def table(out, sets, plot=None, mason=None):
                       f"eta_r {fmt(d[col], d[col + '_err'])} ({statuses(groups[key], col)}, "
                       f"MSER cut at strain {d['cut']:.2f} (bulk)); the Stokes-series line at "
                       f"this St: {fmt(v, e)} ({(d[col] / v - 1) * 100:+.1f} %)")
-    if any(g.startswith(("flowon", "mason", "steady")) for g in groups):
+    if any(g.startswith(("flowon", "mason", "steady", "balance")) for g in groups):
         if mason is None and plot:
             mason = plot.replace(".png", "_mason.png")
         flow_table(groups, fits, mason)
@@ -693,16 +768,19 @@ def flow_table(groups, fits, plot=None):
               f"{d['tau_bulk_status']} | {toff} | {ts['wall']} | {ts['tau_bulk']} | "
               f"{mn_star(d):.3g} |")
     # the momentum balance of each run that wrote the drag and momentum moments
+    # (the dipole pair's own moment, compute mr/pair, where the run wrote it: part of the
+    # antisymmetric part with torque no, already in its torque term with torque yes)
     print("\n| run | wall τ_up + τ_fl (Pa) | bulk − stresslet | antisymmetric part | drag moment D "
-          "| − dP/dt | bulk zx − stresslet + D − dP/dt |")
-    print("|---|---|---|---|---|---|---|")
+          "| − dP/dt | bulk zx − stresslet + D − dP/dt | dipole pair moment |")
+    print("|---|---|---|---|---|---|---|---|")
     for key, rs in sorted(groups.items()):
         for r in rs:
             if r["field"] != "on" or not np.isfinite(r.get("closure", math.nan)):
                 continue
+            adip = f"{r['Adip']:.4g}" if np.isfinite(r.get("Adip", math.nan)) else "–"
             print(f"| {r['name']} | {r['wall']:.4g} ± {r['wall_err']:.2g} | "
                   f"{r['tau_bulk'] - r['tau_sl']:.4g} | {r['asym']:.4g} | {r['D']:.4g} | "
-                  f"{-r['dPdt']:.4g} | {r['closure']:.4g} ± {r['closure_err']:.2g} |")
+                  f"{-r['dPdt']:.4g} | {r['closure']:.4g} ± {r['closure_err']:.2g} | {adip} |")
     steady = [r for key in sorted(groups) if key.startswith("steady") and key in pts
               for r in groups[key]]
     if steady:
@@ -855,6 +933,7 @@ def main(argv=None):
     ap.add_argument("--plot")
     ap.add_argument("--mason", help="table: the Mason figure's path (default P_mason.png)")
     ap.add_argument("--only", help="run: only the cases whose name matches this regex")
+    ap.add_argument("--start", help="run: the OUT of the runs set balance continues")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--binary", default=sweep.default_binary())
@@ -865,7 +944,7 @@ def main(argv=None):
         cases = plan(sets)
         if a.only:
             cases = [c for c in cases if re.search(a.only, c.name)]
-        run(out, cases, a.jobs, a.binary)
+        run(out, cases, a.jobs, a.binary, a.start)
     elif a.what == "table":
         table(out, sets, a.plot, a.mason)
     else:

@@ -1,4 +1,6 @@
-"""input_decks/study_lubrication.py: the steady sets' plan (strain, rows, every) and the
+"""input_decks/study_lubrication.py: the steady sets' plan (strain, rows, every), the balance
+set's continuation of them, the deck's balance output (extra_study.in: the antisymmetric part
+A takes the dipole pair's moment only where the pair applies no torques), and the
 master-curve collapse test (tau* - 1 = A Mn^p through the magnetization levels), on points
 made to lie on one curve and on two."""
 import sys
@@ -6,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from mrharness import ROOT
+from mrharness import ROOT, run_lmp
 
 sys.path.insert(0, str(ROOT / "input_decks"))
 import study_lubrication as sl  # noqa: E402
@@ -26,6 +28,39 @@ def test_steady_plan_strain_rows_every():
         assert round(float(c.vars["t_run"]) / 2e-10 / nout) == sl.SAMPLES
     assert all(c.vars["every"] == "50" for c in on)
     assert {c.vars.get("H") for c in on} == {None, f"{sl.MASON_H[1]:.7g}"}
+
+
+def test_balance_plan_continues_the_steady_runs():
+    steady = {c.name: c for c in sl.plan(["steady"])}
+    bal = sl.plan(["balance"])
+    assert len(bal) == 2 * len(sl.SEEDS)
+    for c in bal:
+        s = steady[c.start]
+        assert c.V == s.V == sl.STEADY_V[0] and c.field == s.field == "on"
+        assert {k: v for k, v in c.vars.items() if k not in ("t_run", "nout")} == \
+            {k: v for k, v in s.vars.items() if k not in ("t_run", "nout")}
+        n0 = round(float(s.vars["t_run"]) / 2e-10)
+        assert round(float(c.vars["t_run"]) / 2e-10) - n0 == sl.BALANCE_STEPS
+        assert n0 % int(c.vars["nout"]) == 0 and int(c.vars["nout"]) % 50 == 0
+
+
+@pytest.mark.parametrize("field,magnet,added", [("on", "physical", True),
+                                                ("on", "paper", False), ("off", "physical", None)])
+def test_extra_adds_the_dipole_moment_only_with_torque_no(binary, tmp_path, field, magnet,
+                                                          added):
+    (tmp_path / "extra.in").write_text(sl.EXTRA)
+    v = dict(mrdir=str(ROOT / "input_decks"), Lx="25e-6", Ly="10e-6", Lz="20e-6", phi="0.15",
+             ybound="periodic", t_run="4e-9", nout="10", V="1.96", field=field,
+             magnet=magnet, extra=str(tmp_path / "extra.in"))
+    run_lmp((ROOT / "input_decks" / "in.shear_cell").read_text(), tmp_path, variables=v)
+    t = sl.read_extra(tmp_path)
+    a, adip, A = t["lubst_asym"], t["lubst_Adip"], t["lubst_A"]
+    tol = 1e-5 * (np.abs(a).max() + np.abs(adip).max())
+    if added is None:
+        assert np.all(adip == 0) and np.abs(A - a).max() <= tol
+        return
+    assert np.abs(adip).min() > 0.01 * np.abs(a).max()    # the moment is there to add
+    np.testing.assert_allclose(A, a + adip if added else a, rtol=0, atol=tol)
 
 
 def test_eta_off_falls_back_to_the_stokes_line():
