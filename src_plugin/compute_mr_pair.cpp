@@ -1,7 +1,5 @@
 #include "compute_mr_pair.h"
 
-#include <cstring>
-
 #include "force.h"
 #include "pair.h"
 #include "update.h"
@@ -20,15 +18,8 @@ ComputeMRPair::ComputeMRPair(LAMMPS *lmp, int &iarg, int narg, char **arg)
   if (igroup)
     MR_FAIL(lmp, "%s: group '%s': a pair style's quantities are of all atoms, use group all",
             STYLE, arg[1]);
-  if (iarg >= narg)
-    MR_FAIL(lmp, "%s: needs the name of a pair style ('compute ID all mr/pair mr/dipole')",
-            STYLE);
-  if (iarg + 1 < narg)
-    MR_FAIL(lmp, "%s: takes one argument (a pair style), got '%s' after '%s'", STYLE,
-            arg[iarg + 1], arg[iarg]);
-  pstyle_ = new char[strlen(arg[iarg]) + 1];
-  strcpy(pstyle_, arg[iarg]);
-  ++iarg;
+  pstyle_ = MR::one_argument(lmp, STYLE, "the name of a pair style",
+                             "compute ID all mr/pair mr/dipole", "a pair style", iarg, narg, arg);
 
   pair_ = find_pair();
   vector_flag = 1;

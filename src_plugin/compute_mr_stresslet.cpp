@@ -21,15 +21,9 @@ const char *const STYLE = "Compute mr/stresslet";
 ComputeMRStresslet::ComputeMRStresslet(LAMMPS *lmp, int &iarg, int narg, char **arg)
     : Compute(lmp, iarg, narg, arg), fix_id_(0), faxen_(0), nmax_(0), stresslet_(0)
 {
-  if (iarg >= narg)
-    MR_FAIL(lmp, "%s: needs the ID of a fix mr/faxen ('compute ID group mr/stresslet FIXID')",
-            STYLE);
-  if (iarg + 1 < narg)
-    MR_FAIL(lmp, "%s: takes one argument (a fix mr/faxen ID), got '%s' after '%s'", STYLE,
-            arg[iarg + 1], arg[iarg]);
-  fix_id_ = new char[strlen(arg[iarg]) + 1];
-  strcpy(fix_id_, arg[iarg]);
-  ++iarg;
+  fix_id_ = MR::one_argument(lmp, STYLE, "the ID of a fix mr/faxen",
+                             "compute ID group mr/stresslet FIXID", "a fix mr/faxen ID", iarg,
+                             narg, arg);
 
   vector_flag = 1;
   size_vector = 6;

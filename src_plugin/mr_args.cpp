@@ -52,6 +52,19 @@ void require_si_units(LAMMPS *lmp, const char *style)
             u ? u : "(none)");
 }
 
+char *one_argument(LAMMPS *lmp, const char *style, const char *need, const char *usage,
+                   const char *one, int &iarg, int narg, char **arg)
+{
+  if (iarg >= narg) MR_FAIL(lmp, "%s: needs %s ('%s')", style, need, usage);
+  if (iarg + 1 < narg)
+    MR_FAIL(lmp, "%s: takes one argument (%s), got '%s' after '%s'", style, one, arg[iarg + 1],
+            arg[iarg]);
+  char *copy = new char[strlen(arg[iarg]) + 1];
+  strcpy(copy, arg[iarg]);
+  ++iarg;
+  return copy;
+}
+
 const char *value_of(LAMMPS *lmp, const char *style, int narg, char **arg, int iarg, int offset)
 {
   if (iarg + offset >= narg) {

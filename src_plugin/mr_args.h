@@ -31,6 +31,11 @@ int parse_int(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const c
 // The constants of the mr/ styles are SI: any other `units` is an error naming it.
 void require_si_units(LAMMPS_NS::LAMMPS *lmp, const char *style);
 bool parse_yes_no(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *kw, const char *str);
+// The one argument of a compute that takes a single name, arg[iarg], as a new[] copy (iarg
+// moves past it); none or more stop with an error: "needs <need> ('<usage>')", "takes one
+// argument (<one>), got ...".
+char *one_argument(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *need,
+                   const char *usage, const char *one, int &iarg, int narg, char **arg);
 // A fix's global restart record: n doubles, written by rank 0 (Fix::write_restart).
 void write_restart_list(LAMMPS_NS::LAMMPS *lmp, FILE *fp, const double *list, int n);
 
