@@ -484,32 +484,24 @@ def off_summary(groups):
                  strain=float(np.mean([r["strain"] for r in rs])),
                  cut=float(np.mean([r["cut"] for r in rs])), status=statuses(rs, "tau_bulk"))
         for c in ("wall", "tau_bulk", "tau_pv", "tau_sl", "bulk_zx", "asym", "D"):
-            for r, f in zip(rs, tf):
-                r["_" + c] = r.get(c, math.nan) / f
-            d[c], d[c + "_err"] = seed_mean(rs, "_" + c)
+            d[c], d[c + "_err"] = stats.seed_mean([r.get(c, math.nan) / f for r, f in zip(rs, tf)])
         out[key] = d
     return out
 
 
-def line_fit(x, y, err=None):
-    """Straight line y = a + b x by mrpost.rheology.bingham_fit (the one line fit; weighted by
-    1/err^2 with absolute errors when given): (a, a_err, b, b_err, chi2; chi2 nan unweighted)."""
-    f = rheology.bingham_fit(x, y, err)
-    return f.tau0, f.tau0_err, f.eta0, f.eta0_err, (f.chi2 if f.weighted else math.nan)
-
-
-def stokes_limit(groups, gap, column="tau_bulk", slope_other=math.nan):
+def stokes_limit(summ, groups, gap, column="tau_bulk", slope_other=math.nan):
     """eta_r(St -> 0) at phi 0.28 from the stokes runs of one cutoff_gap. The packing seed
     shifts eta_r at every St alike, so the St dependence is taken pairwise: a straight line in
     St per seed (the seeds run at two St or more), their mean slope for the seeds run at one
     St only (slope_other, another cutoff's, where no seed has two); the Stokes limit is the
     mean of the per-seed intercepts, the error their scatter
-    std/sqrt(n). Also the unpaired fit of the seed means (weights: the seed scatter)."""
+    std/sqrt(n). Also the unpaired fit of the seed means (weights: the seed scatter). summ:
+    off_summary(groups). The straight lines: mrpost.rheology.bingham_fit (intercept tau0,
+    slope eta0)."""
     keys = sorted((k for k in groups if k.startswith(f"stokes_g{gap}_")),
                   key=lambda k: -groups[k][0]["St"])
     if not keys:
         return None
-    summ = off_summary({k: groups[k] for k in keys})
     St = [summ[k]["St"] for k in keys]
     y = [summ[k][column] for k in keys]
     e = [summ[k][column + "_err"] for k in keys]
@@ -518,16 +510,18 @@ def stokes_limit(groups, gap, column="tau_bulk", slope_other=math.nan):
         for r in groups[k]:
             by_seed.setdefault(r["name"].rsplit("_s", 1)[1], []).append(
                 (r["St"], r[column] / r["tau_fl"]))
-    fits = {sd: line_fit(*zip(*pts)) for sd, pts in by_seed.items() if len(pts) >= 2}
-    slope = float(np.mean([f[2] for f in fits.values()])) if fits else slope_other
-    icpt = {sd: (fits[sd][0] if sd in fits else float(np.mean([v - slope * x for x, v in pts])))
+    fits = {sd: rheology.bingham_fit(*zip(*pts)) for sd, pts in by_seed.items()
+            if len(pts) >= 2}
+    slope = float(np.mean([f.eta0 for f in fits.values()])) if fits else slope_other
+    icpt = {sd: (fits[sd].tau0 if sd in fits else
+                 float(np.mean([v - slope * x for x, v in pts])))
             for sd, pts in sorted(by_seed.items())}
     a = np.array(list(icpt.values()))
     d = dict(gap=gap, St=St, y=y, e=e, n_st=len(keys), slope=slope,
-             slopes=[f[2] for f in fits.values()], seeds=icpt,
+             slopes=[f.eta0 for f in fits.values()], seeds=icpt,
              a=stats.seed_mean(a)[0], a_err=stats.seed_mean(a)[1])
     if len(keys) >= 2 and all(np.isfinite(e)):
-        d["unpaired"] = line_fit(St, y, e)
+        d["unpaired"] = rheology.bingham_fit(St, y, e)
     return d
 
 
@@ -560,7 +554,7 @@ def table(out, sets, plot=None, mason=None):
     for gap in GAPS:
         for col in ("tau_bulk", "wall"):
             other = fits.get((GAPS[0], col), {}).get("slope", math.nan)
-            f = stokes_limit(groups, gap, col, other)
+            f = stokes_limit(summ, groups, gap, col, other)
             if f:
                 fits[(gap, col)] = f
                 un = f.get("unpaired")
@@ -569,8 +563,9 @@ def table(out, sets, plot=None, mason=None):
                                                            f["seeds"].items())
                       + f"; slope d eta_r / d St per seed " + ", ".join(
                           f"{v:.3f}" for v in f["slopes"]) + f", mean {f['slope']:.3f}"
-                      + (f"; unpaired fit of the seed means {fmt(un[0], un[1])} + "
-                         f"({fmt(un[2], un[3])}) St, chi2 {un[4]:.2f}" if un else "") + ")")
+                      + (f"; unpaired fit of the seed means {fmt(un.tau0, un.tau0_err)} + "
+                         f"({fmt(un.eta0, un.eta0_err)}) St, chi2 "
+                         f"{un.chi2 if un.weighted else math.nan:.2f}" if un else "") + ")")
     if plot and summ:
         plot_phi(summ, plot)
         plot_stokes(summ, fits, plot.replace(".png", "_stokes.png"), groups)
