@@ -368,7 +368,10 @@ def _steady(y, t):
 
 def read_extra(rdir):
     """The rows of extra_<step>.txt (the segments of a resumed run; a later segment wins on
-    the steps it repeats): dict short column name -> array, on the stress table's steps."""
+    the steps it repeats): dict short column name -> array, on the stress table's steps.
+    Not mrpost's segment merge (read_ave_time of stress.seg<step>.txt): the segments of one
+    run may carry different columns (started before EXTRA gained some, resumed after); the
+    columns all segments have are kept."""
     rows = {}
     for f in sorted(rdir.glob("extra_*.txt"), key=lambda q: int(q.stem.split("_")[1])):
         t = tables.read_ave_time(f)
