@@ -154,34 +154,31 @@ inline void lubrication_pair(const LubricationCoeffs &c, const double *n, const 
                              const double *vj, const double *wi, const double *wj, double *Fi,
                              double *Ti, double *Tj)
 {
-  const double vn = (vj[0] - vi[0]) * n[0] + (vj[1] - vi[1]) * n[1] + (vj[2] - vi[2]) * n[2];
-  for (int k = 0; k < 3; ++k) Fi[k] = c.cn * vn * n[k], Ti[k] = Tj[k] = 0.0;
-  // no branches on ct, kr (a term switched off has a zero coefficient and adds zeros), so
-  // that a loop over pairs vectorizes
-  {
-    double du[3];
-    du[0] = vi[0] - vj[0] + vn * n[0] + c.alpha_i * (wi[1] * n[2] - wi[2] * n[1]) +
-            c.alpha_j * (wj[1] * n[2] - wj[2] * n[1]);
-    du[1] = vi[1] - vj[1] + vn * n[1] + c.alpha_i * (wi[2] * n[0] - wi[0] * n[2]) +
-            c.alpha_j * (wj[2] * n[0] - wj[0] * n[2]);
-    du[2] = vi[2] - vj[2] + vn * n[2] + c.alpha_i * (wi[0] * n[1] - wi[1] * n[0]) +
-            c.alpha_j * (wj[0] * n[1] - wj[1] * n[0]);
-    const double nxdu[3] = {n[1] * du[2] - n[2] * du[1], n[2] * du[0] - n[0] * du[2],
-                            n[0] * du[1] - n[1] * du[0]};
-    for (int k = 0; k < 3; ++k) {
-      Fi[k] -= c.ct * du[k];
-      Ti[k] -= c.ct * c.alpha_i * nxdu[k];
-      Tj[k] -= c.ct * c.alpha_j * nxdu[k];
-    }
-  }
-  {
-    const double dw[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
-    const double dwn = dw[0] * n[0] + dw[1] * n[1] + dw[2] * n[2];
-    for (int k = 0; k < 3; ++k) {
-      const double t = c.kr * (dw[k] - dwn * n[k]);
-      Ti[k] -= t;
-      Tj[k] += t;
-    }
+  // (the fewest operations, as a pair loop runs this for every pair in range; no branches
+  // on ct, kr: a term switched off has a zero coefficient and adds zeros, so that the loop
+  // vectorizes)
+  //   du = (v_i - v_j)_t + Om x n,  Om = alpha_i w_i + alpha_j w_j
+  //   n x du = n x (v_i - v_j) + Om_t,  Om_t = Om - (Om.n) n
+  const double dv[3] = {vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]};
+  const double vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
+  const double Om[3] = {c.alpha_i * wi[0] + c.alpha_j * wj[0],
+                        c.alpha_i * wi[1] + c.alpha_j * wj[1],
+                        c.alpha_i * wi[2] + c.alpha_j * wj[2]};
+  const double Omn = Om[0] * n[0] + Om[1] * n[1] + Om[2] * n[2];
+  const double Omxn[3] = {Om[1] * n[2] - Om[2] * n[1], Om[2] * n[0] - Om[0] * n[2],
+                          Om[0] * n[1] - Om[1] * n[0]};
+  const double nxdv[3] = {n[1] * dv[2] - n[2] * dv[1], n[2] * dv[0] - n[0] * dv[2],
+                          n[0] * dv[1] - n[1] * dv[0]};
+  const double dw[3] = {wi[0] - wj[0], wi[1] - wj[1], wi[2] - wj[2]};
+  const double dwn = dw[0] * n[0] + dw[1] * n[1] + dw[2] * n[2];
+  // F_i = cn vn n - ct du = (cn - ct) vn n + ct (dv - Om x n)
+  const double a = (c.cn - c.ct) * vn, cti = c.ct * c.alpha_i, ctj = c.ct * c.alpha_j;
+  for (int k = 0; k < 3; ++k) {
+    Fi[k] = a * n[k] + c.ct * (dv[k] - Omxn[k]);
+    const double nxdu = (Om[k] - Omn * n[k]) - nxdv[k];
+    const double t = c.kr * (dw[k] - dwn * n[k]);
+    Ti[k] = -(cti * nxdu + t);
+    Tj[k] = t - ctj * nxdu;
   }
 }
 

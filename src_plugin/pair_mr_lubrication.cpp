@@ -267,22 +267,28 @@ void PairMRLubrication::set_type_prefactors()
 // (pair_forces; pairs of the shell get zero forces there, no branch), then the forces
 // added to the atoms. Measured: doc/pair_mr_lubrication.md, "Cost".
 namespace {
-// The forces and torques of n pairs: independent iterations without branches, one loop
-// that GCC vectorizes (log_positive instead of std::log). The constants C are one class's
+// The forces and torques of n pairs (n a multiple of 8), and with VIRIAL
+// their global virial: independent iterations without branches, one loop that GCC
+// vectorizes (log_positive instead of std::log). The constants C are one class's
 // (UNIFORM: one pair of types, each of one radius) or each pair's (C[field][k]). Built for
-// AVX-512 and AVX2 as well as the baseline where GCC supports function multiversioning;
-// no FMA contraction (fp-contract=off), so every clone gives the baseline's results to the
-// last bit.
+// AVX-512 and AVX2 as well as the baseline where GCC supports function multiversioning,
+// with FMA contraction (13 % of the pair's time on the project's machine): the AVX2 and
+// AVX-512 clones differ from the baseline's (no FMA) in the last bits, each is
+// deterministic.
 #pragma GCC push_options
-#pragma GCC optimize("fp-contract=off")
-template <bool UNIFORM>
+#pragma GCC optimize("fp-contract=fast")
+template <bool UNIFORM, bool VIRIAL>
 inline __attribute__((always_inline)) void pair_forces(const double *__restrict C,
                                                        double *__restrict B, int n,
-                                                       double g_min)
+                                                       double g_min,
+                                                       const double *__restrict W,
+                                                       double (*__restrict acc)[8])
 {
 #define MR_C(F) (UNIFORM ? C[(F)] : C[(F) * NB + k])
 #define MR_B(F) B[(F) * NB + k]
-  for (int k = 0; k < n; ++k) {
+  for (int k0 = 0; k0 < n; k0 += 8)
+  for (int l = 0; l < 8; ++l) {
+    const int k = k0 + l;
     const double del[3] = {MR_B(D0), MR_B(D1), MR_B(D2)};
     const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
     // a pair of the shell (or at r = 0) is computed at its cutoff and multiplied by 0
@@ -312,30 +318,16 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
     MR::lubrication_pair(c, nv, vi, vj, wi, wj, Fi, Ti, Tj);
     for (int q = 0; q < 3; ++q)
       MR_B(F0 + q) = Fi[q], MR_B(TI0 + q) = Ti[q], MR_B(TJ0 + q) = Tj[q];
+    if (VIRIAL) {
+      // lane l of 8 partial sums per component (a single sum would not vectorize: no
+      // reassociation)
+      const double d0 = W[k] * del[0], d1 = W[k] * del[1], d2 = W[k] * del[2];
+      acc[0][l] += d0 * Fi[0], acc[1][l] += d1 * Fi[1], acc[2][l] += d2 * Fi[2];
+      acc[3][l] += d0 * Fi[1], acc[4][l] += d0 * Fi[2], acc[5][l] += d1 * Fi[2];
+    }
   }
 #undef MR_C
 #undef MR_B
-}
-
-// The global virial of a block of n pairs: sum of W_k del_k F_k in 8 partial sums per
-// component (acc[c][l], lane l), a loop that GCC vectorizes (a single sum would not be: no
-// reassociation), over whole groups of 8 (the forces of the pairs past n set to 0).
-// W_k: 1, or 1/2 for a pair with a ghost whose owner is on another rank (newton off).
-inline __attribute__((always_inline)) void block_virial(double *__restrict B,
-                                                       const double *__restrict W, int n,
-                                                       double (*__restrict acc)[8])
-{
-  const int n8 = (n + 7) & ~7;
-  for (int k = n; k < n8; ++k) B[F0 * NB + k] = B[F1 * NB + k] = B[F2 * NB + k] = 0.0;
-  for (int k0 = 0; k0 < n8; k0 += 8)
-    for (int l = 0; l < 8; ++l) {
-      const int k = k0 + l;
-      const double d0 = W[k] * B[D0 * NB + k], d1 = W[k] * B[D1 * NB + k],
-                   d2 = W[k] * B[D2 * NB + k];
-      const double f0 = B[F0 * NB + k], f1 = B[F1 * NB + k], f2 = B[F2 * NB + k];
-      acc[0][l] += d0 * f0, acc[1][l] += d1 * f1, acc[2][l] += d2 * f2;
-      acc[3][l] += d0 * f1, acc[4][l] += d0 * f2, acc[5][l] += d1 * f2;
-    }
 }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
@@ -347,14 +339,14 @@ inline __attribute__((always_inline)) void block_virial(double *__restrict B,
 MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min,
                                     const double *W, double (*acc)[8])
 {
-  pair_forces<true>(C, B, n, g_min);
-  if (W) block_virial(B, W, n, acc);
+  if (W) pair_forces<true, true>(C, B, n, g_min, W, acc);
+  else pair_forces<true, false>(C, B, n, g_min, W, acc);
 }
 MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min,
                                      const double *W, double (*acc)[8])
 {
-  pair_forces<false>(C, B, n, g_min);
-  if (W) block_virial(B, W, n, acc);
+  if (W) pair_forces<false, true>(C, B, n, g_min, W, acc);
+  else pair_forces<false, false>(C, B, n, g_min, W, acc);
 }
 #pragma GCC pop_options
 
@@ -499,45 +491,50 @@ void PairMRLubrication::build_sublist()
   }
   m = nsub_ = kept;
   // a stable counting sort by class: ti * nt1 + tj when both types have one radius, else
-  // nt1 * nt1 (constants per pair)
+  // nt1 * nt1 (constants per pair). Each class starts at a multiple of 8, as a block is
+  // computed in whole groups of 8: the lanes between classes are dummy pairs of atom 0
+  // with itself (r = 0: zero forces; virial weight 0).
   const int nclass = nt1 * nt1 + 1, other = nt1 * nt1;
-  std::vector<int> cls(m), start(nclass + 1, 0);
+  std::vector<int> cls(m), count(nclass, 0), start(nclass, 0);
   for (int k = 0; k < m; ++k) {
     const int i = subi_[k], j = subj_[k], ti = type[i], tj = type[j];
     cls[k] = (radius[i] == trad[ti] && radius[j] == trad[tj]) ? ti * nt1 + tj : other;
-    ++start[cls[k] + 1];
+    ++count[cls[k]];
   }
   segs_.clear();
-  for (int c = 0; c < nclass; ++c) {
-    start[c + 1] += start[c];  // start[c]: the class's first pair
-    if (start[c + 1] > start[c]) segs_.push_back(Segment{start[c], start[c + 1], c});
-  }
-  std::vector<int> si(m), sj(m), ss(m);
+  int mp = 0;
+  for (int c = 0; c < nclass; ++c)
+    if (count[c] > 0) {
+      start[c] = mp;
+      segs_.push_back(Segment{mp, mp + count[c], c});
+      mp += (count[c] + 7) & ~7;
+    }
+  // the global virial's weight of each pair: 1/2 for a ghost j owned on another rank with
+  // newton off (that rank tallies the other half)
+  std::vector<int> si(mp, 0), sj(mp, 0), ss(mp, -1);
+  std::vector<double> sw(mp, 0.0);
   for (int k = 0; k < m; ++k) {
     const int at = start[cls[k]]++;
     si[at] = subi_[k], sj[at] = subj_[k], ss[at] = subs_[k];
+    sw[at] = subs_[k] >= 0 ? 1.0 : 0.5;
   }
-  // a block's gather runs over whole groups of 8: the indices past the end name atom 0
-  subi_.resize(m + 8), subj_.resize(m + 8);
-  std::copy(si.begin(), si.end(), subi_.begin());
-  std::copy(sj.begin(), sj.end(), subj_.begin());
-  std::copy(ss.begin(), ss.end(), subs_.begin());
-  std::fill(subi_.begin() + m, subi_.end(), 0), std::fill(subj_.begin() + m, subj_.end(), 0);
-  // the global virial's weight of each pair: 1/2 for a ghost j owned on another rank with
-  // newton off (that rank tallies the other half), padded to whole groups of 8
-  subw_.assign(m + 8, 0.0);
-  for (int k = 0; k < m; ++k) subw_[k] = subs_[k] >= 0 ? 1.0 : 0.5;
+  subi_.swap(si), subj_.swap(sj), subs_.swap(ss), subw_.swap(sw);
   // the pairs of no class, the last segment: constants per pair (prefactors computed once
-  // per run of equal radii)
-  const int k0 = (!segs_.empty() && segs_.back().cls == other) ? segs_.back().begin : m;
-  subc_.resize(((m - k0 + NB - 1) / NB) * NCONST * NB + 1);
-  for (int k = k0; k < m; ++k) {
-    const double ai = radius[subi_[k]], aj = radius[subj_[k]];
-    if (ai != ai_c_ || aj != aj_c_) {
-      MR::lubrication_prefactors(s_, ai, aj, pc_);
-      ai_c_ = ai, aj_c_ = aj;
+  // per run of equal radii); its dummy lanes take the last pair's (finite forces, which
+  // nothing reads)
+  if (!segs_.empty() && segs_.back().cls == other) {
+    const int k0 = segs_.back().begin, k1 = segs_.back().end;
+    subc_.resize(((mp - k0 + NB - 1) / NB) * NCONST * NB);
+    for (int k = k0; k < mp; ++k) {
+      const int kr = k < k1 ? k : k1 - 1;
+      const double ai = radius[subi_[kr]], aj = radius[subj_[kr]];
+      if (ai != ai_c_ || aj != aj_c_) {
+        MR::lubrication_prefactors(s_, ai, aj, pc_);
+        ai_c_ = ai, aj_c_ = aj;
+      }
+      set_consts(&subc_[((k - k0) / NB) * NCONST * NB + (k - k0) % NB], NB, pc_, ai, aj,
+                 gcut);
     }
-    set_consts(&subc_[((k - k0) / NB) * NCONST * NB + (k - k0) % NB], NB, pc_, ai, aj, gcut);
   }
   subx_.assign(x, x + 3 * nall);
   subrad_.assign(radius, radius + nall);
@@ -566,7 +563,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
   if (static_cast<int>(blk_.size()) < NFIELD * NB) blk_.assign(NFIELD * NB, 0.0);
   double *B = blk_.data();
 
-  double vacc[6][8] = {};  // the global virial in 8 partial sums (block_virial)
+  double vacc[6][8] = {};  // the global virial in 8 partial sums (pair_forces)
 
   for (size_t sg = 0; sg < segs_.size(); ++sg) {
     const Segment &seg = segs_[sg];
@@ -576,32 +573,29 @@ void PairMRLubrication::compute(int eflag, int vflag)
       const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
       gather(bi, bj, x, v, w, B, n8);
       const double *W = vglobal ? &subw_[k0] : nullptr;
-      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n, s_.g_min, W, vacc);
-      else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n,
+      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n8, s_.g_min, W, vacc);
+      else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n8,
                                  s_.g_min, W, vacc);
-      // the force and torque of i are summed in registers over its consecutive pairs (the
-      // list is grouped by i), in the same order as adding them to f[i] one by one: the
-      // same bits
-      int ic = bi[0];
-      double acc[6] = {f[3 * ic], f[3 * ic + 1], f[3 * ic + 2],
-                       tq[3 * ic], tq[3 * ic + 1], tq[3 * ic + 2]};
+      // added pair by pair (a ghost j owned elsewhere writes to a sink), without a branch:
+      // the runs of one i are 1-7 pairs long, a branch at their ends mispredicts often
+      double sink[6];
       for (int k = 0; k < n; ++k) {
         const int i = bi[k], js = bs[k];
-        if (i != ic) {
-          for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
-          ic = i;
-          for (int q = 0; q < 3; ++q) acc[q] = f[3 * i + q], acc[3 + q] = tq[3 * i + q];
-        }
-        const double Fi[3] = {B[F0 * NB + k], B[F1 * NB + k], B[F2 * NB + k]};
-        for (int q = 0; q < 3; ++q) acc[q] += Fi[q], acc[3 + q] += B[(TI0 + q) * NB + k];
-        if (js >= 0)
-          for (int q = 0; q < 3; ++q)
-            f[3 * js + q] -= Fi[q], tq[3 * js + q] += B[(TJ0 + q) * NB + k];
-        if (vatom)
-          ev_tally_xyz(i, js >= 0 ? js : bj[k], nlocal, newton_pair, 0.0, 0.0, Fi[0], Fi[1],
-                       Fi[2], B[D0 * NB + k], B[D1 * NB + k], B[D2 * NB + k]);
+        double *fi = f + 3 * i, *ti = tq + 3 * i;
+        double *fj = js >= 0 ? f + 3 * js : sink, *tj = js >= 0 ? tq + 3 * js : sink + 3;
+        const double F0v = B[F0 * NB + k], F1v = B[F1 * NB + k], F2v = B[F2 * NB + k];
+        const double A0 = B[TI0 * NB + k], A1 = B[TI1 * NB + k], A2 = B[TI2 * NB + k];
+        const double C0 = B[TJ0 * NB + k], C1 = B[TJ1 * NB + k], C2 = B[TJ2 * NB + k];
+        fi[0] += F0v, fi[1] += F1v, fi[2] += F2v;
+        ti[0] += A0, ti[1] += A1, ti[2] += A2;
+        fj[0] -= F0v, fj[1] -= F1v, fj[2] -= F2v;
+        tj[0] += C0, tj[1] += C1, tj[2] += C2;
       }
-      for (int q = 0; q < 3; ++q) f[3 * ic + q] = acc[q], tq[3 * ic + q] = acc[3 + q];
+      if (vatom)
+        for (int k = 0; k < n; ++k)
+          ev_tally_xyz(bi[k], bs[k] >= 0 ? bs[k] : bj[k], nlocal, newton_pair, 0.0, 0.0,
+                       B[F0 * NB + k], B[F1 * NB + k], B[F2 * NB + k], B[D0 * NB + k],
+                       B[D1 * NB + k], B[D2 * NB + k]);
     }
   }
   for (int c = 0; c < 6; ++c)
