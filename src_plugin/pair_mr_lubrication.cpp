@@ -49,7 +49,11 @@ void set_consts(double *c, int stride, const MR::LubricationPrefactors &p, doubl
 // the force on i and the torques (block_forces)
 enum {
   D0, D1, D2, DV0, DV1, DV2, WI0, WI1, WI2, WJ0, WJ1, WJ2,
-  F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2, NFIELD
+  F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2,
+  // the geometry of the pairs (pair_geometry*): 0 for a pair of the shell, else 1; 1/r,
+  // 1/xe; ln xe's exponent and f, s (log_reduce, log_finish)
+  G_KEEP, G_RINV, G_IXE, G_DK, G_F, G_S,
+  NFIELD
 };
 
 }
@@ -277,6 +281,34 @@ namespace {
 // deterministic.
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=fast")
+// The geometry of n pairs (n a multiple of 8) from del (G_* fields): a pair of the shell
+// (or at r = 0) is computed at its cutoff and multiplied by 0 (keep); the reduced gap
+// 2 (r - a_i - a_j) / (a_i + a_j) with the pair's 2 / (a_i + a_j), regularised.
+template <bool UNIFORM>
+inline __attribute__((always_inline)) void pair_geometry(const double *__restrict C,
+                                                         double *__restrict B, int n,
+                                                         double g_min)
+{
+#define MR_C(F) (UNIFORM ? C[(F)] : C[(F) * NB + k])
+#define MR_B(F) B[(F) * NB + k]
+  for (int k = 0; k < n; ++k) {
+    const double rsq = MR_B(D0) * MR_B(D0) + MR_B(D1) * MR_B(D1) + MR_B(D2) * MR_B(D2);
+    const double rc2 = MR_C(C_RC2);
+    const double keep = (rsq < rc2) & (rsq != 0.0) ? 1.0 : 0.0;
+    const double r = std::sqrt(keep != 0.0 ? rsq : rc2);
+    const double xe = MR::regularised_gap((r - MR_C(C_ASUM)) * MR_C(C_TWO_BY_ASUM), g_min);
+    const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
+    double dk, f;
+    MR::log_reduce(xe, dk, f);
+    MR_B(G_KEEP) = keep, MR_B(G_RINV) = xe * inv, MR_B(G_IXE) = r * inv;
+    MR_B(G_DK) = dk, MR_B(G_F) = f, MR_B(G_S) = f / (2.0 + f);
+  }
+#undef MR_C
+#undef MR_B
+}
+
+// The forces and torques of n pairs (n a multiple of 8) of known geometry, and with
+// VIRIAL their global virial.
 template <bool UNIFORM, bool VIRIAL>
 inline __attribute__((always_inline)) void pair_forces(const double *__restrict C,
                                                        double *__restrict B, int n,
@@ -290,20 +322,13 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
   for (int l = 0; l < 8; ++l) {
     const int k = k0 + l;
     const double del[3] = {MR_B(D0), MR_B(D1), MR_B(D2)};
-    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-    // a pair of the shell (or at r = 0) is computed at its cutoff and multiplied by 0
-    const double rc2 = MR_C(C_RC2);
-    const double keep = (rsq < rc2) & (rsq != 0.0) ? 1.0 : 0.0;
-    const double r = std::sqrt(keep != 0.0 ? rsq : rc2);
-    // the reduced gap 2 (r - a_i - a_j) / (a_i + a_j) with the pair's 2 / (a_i + a_j)
-    const double xe = MR::regularised_gap((r - MR_C(C_ASUM)) * MR_C(C_TWO_BY_ASUM), g_min);
-    const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
-    const double rinv = xe * inv;
+    const double rinv = MR_B(G_RINV), keep = MR_B(G_KEEP);
     const double nv[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // i to j
     const MR::LubricationPrefactors p = {MR_C(C_N1), MR_C(C_N2), MR_C(C_T), MR_C(C_ALI),
                                          MR_C(C_ALJ), MR_C(C_R), g_min};
     MR::LubricationCoeffs c;
-    MR::lubrication_coeffs(p, r * inv, -MR::log_positive(xe), c);
+    MR::lubrication_coeffs(p, MR_B(G_IXE), -MR::log_finish(MR_B(G_DK), MR_B(G_F), MR_B(G_S)),
+                           c);
     // keep is 0 or 1: scaling the three resistances by it zeroes all outputs of a pair of
     // the shell and leaves the others' bits as they are (6 multiplications fewer than
     // scaling the nine outputs)
@@ -335,19 +360,80 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 #else
 #define MR_CLONES
 #endif
-// A block's forces, and its global virial into acc unless W is null (one call per block)
+// A block's forces, and its global virial into acc unless W is null (one call per
+// block); the geometry too unless geometry_done
 MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min,
-                                    const double *W, double (*acc)[8])
+                                    const double *W, double (*acc)[8], bool geometry_done)
 {
+  if (!geometry_done) pair_geometry<true>(C, B, n, g_min);
   if (W) pair_forces<true, true>(C, B, n, g_min, W, acc);
   else pair_forces<true, false>(C, B, n, g_min, W, acc);
 }
 MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min,
-                                     const double *W, double (*acc)[8])
+                                     const double *W, double (*acc)[8], bool geometry_done)
 {
+  if (!geometry_done) pair_geometry<false>(C, B, n, g_min);
   if (W) pair_forces<false, true>(C, B, n, g_min, W, acc);
   else pair_forces<false, false>(C, B, n, g_min, W, acc);
 }
+
+#ifdef MR_AVX512_GATHER
+// pair_geometry on AVX-512 without the divider: 1/sqrt by vrsqrt14pd (relative error
+// < 2^-14) and two Newton steps, the two reciprocals by vrcp14pd and two Newton steps
+// (error ~ 2^-14^4, i.e. the last bit); the rest as pair_geometry. The square root and
+// the two divisions a pair take half of the geometry's time there.
+template <bool UNIFORM>
+__attribute__((target("avx512f"))) void pair_geometry_avx512(const double *C, double *B,
+                                                              int n, double g_min)
+{
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0),
+                two = _mm512_set1_pd(2.0), half = _mm512_set1_pd(0.5),
+                threehalf = _mm512_set1_pd(1.5), gmin = _mm512_set1_pd(g_min),
+                big = _mm512_set1_pd(4503599627370496.0 + 1023.0);
+  const __m512i shift = _mm512_set1_epi64((INT64_C(0x3ff00000) - 0x3fe6a09e) << 32),
+                kbits = _mm512_set1_epi64(INT64_C(0x4330000000000000)),
+                mant = _mm512_set1_epi64(INT64_C(0x000fffffffffffff)),
+                mexp = _mm512_set1_epi64(INT64_C(0x3fe6a09e) << 32);
+  // (the zero-masked forms with all lanes set: GCC 12 warns about the unmasked ones'
+  // undefined pass-through operand)
+  for (int k = 0; k < n; k += 8) {
+#define MR_LC(F) (UNIFORM ? _mm512_set1_pd(C[(F)]) : _mm512_loadu_pd(C + (F) * NB + k))
+#define MR_LB(F) _mm512_loadu_pd(B + (F) * NB + k)
+    const __m512d d0 = MR_LB(D0), d1 = MR_LB(D1), d2 = MR_LB(D2);
+    const __m512d rsq = _mm512_fmadd_pd(d2, d2, _mm512_fmadd_pd(d1, d1, _mm512_mul_pd(d0, d0)));
+    const __m512d rc2 = MR_LC(C_RC2);
+    const __mmask8 keep = _mm512_cmp_pd_mask(rsq, rc2, _CMP_LT_OQ) &
+                          _mm512_cmp_pd_mask(rsq, zero, _CMP_NEQ_OQ);
+    const __m512d xx = _mm512_mask_blend_pd(keep, rc2, rsq);
+    const __m512d hx = _mm512_mul_pd(half, xx);
+    __m512d y = _mm512_maskz_rsqrt14_pd(0xff, xx);
+    for (int it = 0; it < 2; ++it)
+      y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, threehalf));
+    const __m512d r = _mm512_mul_pd(xx, y);
+    const __m512d xe = _mm512_maskz_max_pd(
+        0xff, _mm512_mul_pd(_mm512_sub_pd(r, MR_LC(C_ASUM)), MR_LC(C_TWO_BY_ASUM)), gmin);
+    __m512d ixe = _mm512_maskz_rcp14_pd(0xff, xe);
+    for (int it = 0; it < 2; ++it) ixe = _mm512_fmadd_pd(ixe, _mm512_fnmadd_pd(xe, ixe, one), ixe);
+    // MR::log_reduce
+    const __m512i ix = _mm512_add_epi64(_mm512_castpd_si512(xe), shift);
+    const __m512d dk = _mm512_sub_pd(
+        _mm512_castsi512_pd(_mm512_or_si512(_mm512_maskz_srli_epi64(0xff, ix, 52), kbits)), big);
+    const __m512d f = _mm512_sub_pd(
+        _mm512_castsi512_pd(_mm512_add_epi64(_mm512_and_si512(ix, mant), mexp)), one);
+    const __m512d t = _mm512_add_pd(two, f);
+    __m512d it2 = _mm512_maskz_rcp14_pd(0xff, t);
+    for (int it = 0; it < 2; ++it) it2 = _mm512_fmadd_pd(it2, _mm512_fnmadd_pd(t, it2, one), it2);
+    _mm512_storeu_pd(B + G_KEEP * NB + k, _mm512_mask_blend_pd(keep, zero, one));
+    _mm512_storeu_pd(B + G_RINV * NB + k, y);
+    _mm512_storeu_pd(B + G_IXE * NB + k, ixe);
+    _mm512_storeu_pd(B + G_DK * NB + k, dk);
+    _mm512_storeu_pd(B + G_F * NB + k, f);
+    _mm512_storeu_pd(B + G_S * NB + k, _mm512_mul_pd(f, it2));
+#undef MR_LC
+#undef MR_LB
+  }
+}
+#endif
 #pragma GCC pop_options
 
 // The gather of a block: del = x_i - x_j, dv = v_j - v_i, w_i, w_j of pairs [0, n) into B,
@@ -367,27 +453,58 @@ void gather_scalar(const int *bi, const int *bj, const double *x, const double *
   }
 }
 #ifdef MR_AVX512_GATHER
+// The 8 rows a[3 i_k + q] (q = 0, 1, 2) of 8 atoms i_k within i0..i0+7 from 3 loads of the
+// 24 doubles from a[3 i0] and permutes: cheaper than 3 gathers (the list is sorted by i, so
+// the i of 8 consecutive pairs are usually that close).
+__attribute__((target("avx512f"), always_inline)) inline void rows_window(
+    const double *a, const __m512i *idx, const __mmask8 *hi, __m512d *out)
+{
+  const __m512d z0 = _mm512_loadu_pd(a), z1 = _mm512_loadu_pd(a + 8),
+                z2 = _mm512_loadu_pd(a + 16);
+  for (int q = 0; q < 3; ++q) {
+    const __m512d lo = _mm512_permutex2var_pd(z0, idx[q], z1);  // entries 0..15
+    out[q] = _mm512_mask_permutexvar_pd(lo, hi[q], idx[q], z2);  // 16..23 (idx mod 8)
+  }
+}
 __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *bj,
                                                       const double *x, const double *v,
-                                                      const double *w, double *B, int n)
+                                                      const double *w, double *B, int n,
+                                                      int nall)
 {
   for (int k = 0; k < n; k += 8) {
     __m256i ii = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(bi + k));
     __m256i jj = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(bj + k));
-    ii = _mm256_add_epi32(ii, _mm256_add_epi32(ii, ii));  // 3 i: x[i][q] = x0[3 i + q]
-    jj = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));
     // (the masked form with all lanes set: GCC 12 warns about the unmasked one's undefined
     // pass-through operand)
 #define MR_GATHER(idx, base) _mm512_mask_i32gather_pd(zero, 0xff, idx, base, 8)
     const __m512d zero = _mm512_setzero_pd();
+    __m512d xi[3], vi[3], wi[3];
+    const int i0 = bi[k];
+    if (bi[k + 7] >= i0 && bi[k + 7] - i0 < 8 && i0 + 8 <= nall) {
+      // i is sorted within a class (dummy pairs, i = 0, are not): lane l's row is
+      // i_l - i0 < 8 of the window
+      const __m512i d = _mm512_maskz_cvtepi32_epi64(
+          0xff, _mm256_sub_epi32(ii, _mm256_set1_epi32(i0)));
+      const __m512i d3 = _mm512_add_epi64(d, _mm512_add_epi64(d, d));
+      __m512i idx[3];
+      __mmask8 hi[3];
+      for (int q = 0; q < 3; ++q) {
+        idx[q] = _mm512_add_epi64(d3, _mm512_set1_epi64(q));
+        hi[q] = _mm512_cmpge_epi64_mask(idx[q], _mm512_set1_epi64(16));
+      }
+      rows_window(x + 3 * i0, idx, hi, xi);
+      rows_window(v + 3 * i0, idx, hi, vi);
+      rows_window(w + 3 * i0, idx, hi, wi);
+    } else {
+      const __m256i i3 = _mm256_add_epi32(ii, _mm256_add_epi32(ii, ii));  // x0[3 i + q]
+      for (int q = 0; q < 3; ++q)
+        xi[q] = MR_GATHER(i3, x + q), vi[q] = MR_GATHER(i3, v + q), wi[q] = MR_GATHER(i3, w + q);
+    }
+    jj = _mm256_add_epi32(jj, _mm256_add_epi32(jj, jj));
     for (int q = 0; q < 3; ++q) {
-      const __m512d xi = MR_GATHER(ii, x + q);
-      const __m512d xj = MR_GATHER(jj, x + q);
-      _mm512_storeu_pd(B + (D0 + q) * NB + k, _mm512_sub_pd(xi, xj));
-      const __m512d vi = MR_GATHER(ii, v + q);
-      const __m512d vj = MR_GATHER(jj, v + q);
-      _mm512_storeu_pd(B + (DV0 + q) * NB + k, _mm512_sub_pd(vj, vi));
-      _mm512_storeu_pd(B + (WI0 + q) * NB + k, MR_GATHER(ii, w + q));
+      _mm512_storeu_pd(B + (D0 + q) * NB + k, _mm512_sub_pd(xi[q], MR_GATHER(jj, x + q)));
+      _mm512_storeu_pd(B + (DV0 + q) * NB + k, _mm512_sub_pd(MR_GATHER(jj, v + q), vi[q]));
+      _mm512_storeu_pd(B + (WI0 + q) * NB + k, wi[q]);
       _mm512_storeu_pd(B + (WJ0 + q) * NB + k, MR_GATHER(jj, w + q));
     }
 #undef MR_GATHER
@@ -395,11 +512,11 @@ __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *
 }
 #endif
 void gather(const int *bi, const int *bj, const double *x, const double *v, const double *w,
-            double *B, int n)
+            double *B, int n, int nall)
 {
 #ifdef MR_AVX512_GATHER
   static const bool avx512 = __builtin_cpu_supports("avx512f");
-  if (avx512) return gather_avx512(bi, bj, x, v, w, B, n);
+  if (avx512) return gather_avx512(bi, bj, x, v, w, B, n, nall);
 #endif
   gather_scalar(bi, bj, x, v, w, B, n);
 }
@@ -492,8 +609,8 @@ void PairMRLubrication::build_sublist()
   m = nsub_ = kept;
   // a stable counting sort by class: ti * nt1 + tj when both types have one radius, else
   // nt1 * nt1 (constants per pair). Each class starts at a multiple of 8, as a block is
-  // computed in whole groups of 8: the lanes between classes are dummy pairs of atom 0
-  // with itself (r = 0: zero forces; virial weight 0).
+  // computed in whole groups of 8: the lanes between classes are dummy pairs of the
+  // class's last i with itself (r = 0: zero forces; virial weight 0; i stays sorted).
   const int nclass = nt1 * nt1 + 1, other = nt1 * nt1;
   std::vector<int> cls(m), count(nclass, 0), start(nclass, 0);
   for (int k = 0; k < m; ++k) {
@@ -518,6 +635,8 @@ void PairMRLubrication::build_sublist()
     si[at] = subi_[k], sj[at] = subj_[k], ss[at] = subs_[k];
     sw[at] = subs_[k] >= 0 ? 1.0 : 0.5;
   }
+  for (const Segment &sg : segs_)
+    for (int k = sg.end; k < ((sg.end + 7) & ~7); ++k) si[k] = sj[k] = si[sg.end - 1];
   subi_.swap(si), subj_.swap(sj), subs_.swap(ss), subw_.swap(sw);
   // the pairs of no class, the last segment: constants per pair (prefactors computed once
   // per run of equal radii); its dummy lanes take the last pair's (finite forces, which
@@ -564,6 +683,9 @@ void PairMRLubrication::compute(int eflag, int vflag)
   double *B = blk_.data();
 
   double vacc[6][8] = {};  // the global virial in 8 partial sums (pair_forces)
+#ifdef MR_AVX512_GATHER
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+#endif
 
   for (size_t sg = 0; sg < segs_.size(); ++sg) {
     const Segment &seg = segs_[sg];
@@ -571,11 +693,20 @@ void PairMRLubrication::compute(int eflag, int vflag)
     for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
       const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
       const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
-      gather(bi, bj, x, v, w, B, n8);
+      gather(bi, bj, x, v, w, B, n8, atom->nlocal + atom->nghost);
       const double *W = vglobal ? &subw_[k0] : nullptr;
-      if (uniform) block_forces_uniform(&ctab_[seg.cls * NCONST], B, n8, s_.g_min, W, vacc);
-      else block_forces_pairwise(subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB, B, n8,
-                                 s_.g_min, W, vacc);
+      const double *C = uniform ? &ctab_[seg.cls * NCONST]
+                                : subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB;
+      bool geometry_done = false;
+#ifdef MR_AVX512_GATHER
+      if (avx512) {
+        if (uniform) pair_geometry_avx512<true>(C, B, n8, s_.g_min);
+        else pair_geometry_avx512<false>(C, B, n8, s_.g_min);
+        geometry_done = true;
+      }
+#endif
+      if (uniform) block_forces_uniform(C, B, n8, s_.g_min, W, vacc, geometry_done);
+      else block_forces_pairwise(C, B, n8, s_.g_min, W, vacc, geometry_done);
       // added pair by pair (a ghost j owned elsewhere writes to a sink), without a branch:
       // the runs of one i are 1-7 pairs long, a branch at their ends mispredicts often
       double sink[6];
