@@ -2,10 +2,10 @@
 """What pair_style mr/lubrication costs on the paper's shear cell, side by side in one run.
 
     python benchmarks/lubrication_cost.py [NAME=BINARY ...] [--fields off,on] [--steps 3000]
-        [--reps 3] [--cpu] [--out /tmp/mr-bench-lub]
+        [--reps 3] [--np 1] [--cpu] [--out /tmp/mr-bench-lub]
 
 The real deck, input_decks/in.shear_cell, at its defaults (water, V 0.488 m/s, y walls,
-phi 0.28, dt 2e-10 s, serial), for each build (default: this tree's build/liggghts-mr),
+phi 0.28, dt 2e-10 s; serial, or on --np ranks), for each build (default: this tree's build/liggghts-mr),
 field and `-var lubrication no|yes`: --reps repetitions, interleaved over all runs (in
 alternating order), the fastest kept. Reported from LIGGGHTS' timer breakdown: loop, Pair,
 Neigh, Comm and Other in ms per step, and the loop-time ratio lubrication yes / no of the
@@ -31,12 +31,12 @@ DECK = ROOT / "input_decks" / "in.shear_cell"
 PARTS = ("loop", "Pair", "Neigh", "Comm", "Other")
 
 
-def one_run(folder, binary, field, lub, steps):
+def one_run(folder, binary, field, lub, steps, np_=1):
     """LIGGGHTS' timers (ms/step) and the run's CPU time (s, user + sys, key "cpu_s")."""
     variables = {"V": "0.488", "field": field, "lubrication": lub,
                  "mrdir": str(DECK.parent), "t_run": f"{steps * 2e-10:.6g}",
                  "python": sys.executable}
-    cmd = runner.liggghts_command(binary, DECK, variables, screen="none")
+    cmd = runner.liggghts_command(binary, DECK, variables, np_=np_, screen="none")
     res, cpu = mb.child_cpu(runner.run, cmd, folder, stdout="stdout.txt", stderr="stderr.txt")
     if res.returncode:
         raise SystemExit(f"{folder}: rc {res.returncode}: {res.error()}")
@@ -46,7 +46,7 @@ def one_run(folder, binary, field, lub, steps):
     return out
 
 
-def measure(builds, fields, steps, reps, out, verbose=True, cpu=False):
+def measure(builds, fields, steps, reps, out, verbose=True, cpu=False, np_=1):
     """{(build, field, lub): fastest timings (ms/step) of reps interleaved repeats}; cpu:
     also "CPU" (ms/step): the smallest CPU time of the runs less the smallest of one-step
     runs (as many, interleaved with them), over steps - 1."""
@@ -56,7 +56,7 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False):
     for rep in range(reps):
         for b, f, lub in (combos if rep % 2 == 0 else combos[::-1]):
             key = (b, f, lub)
-            t = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}", binary[b], f, lub, steps)
+            t = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}", binary[b], f, lub, steps, np_)
             if verbose:
                 print(f"rep {rep} {b} field {f} lubrication {lub}: loop {t['loop']:.3f} "
                       f"Pair {t['Pair']:.3f} ms/step, CPU {t['cpu_s']:.3f} s", flush=True)
@@ -64,7 +64,8 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False):
                 best[key] = t
             cpu_long[key] = min(cpu_long.get(key, t["cpu_s"]), t["cpu_s"])
             if cpu:
-                t1 = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}_1step", binary[b], f, lub, 1)
+                t1 = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}_1step", binary[b], f, lub, 1,
+                             np_)
                 cpu_short[key] = min(cpu_short.get(key, t1["cpu_s"]), t1["cpu_s"])
     if cpu:
         for key, t in best.items():
@@ -96,10 +97,13 @@ def main(argv=None):
     ap.add_argument("--fields", default="off,on")
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--np", type=int, default=1, help="MPI ranks of each run (default 1)")
     ap.add_argument("--cpu", action="store_true",
                     help="also the CPU time per step (one-step runs besides)")
     ap.add_argument("--out", default="/tmp/mr-bench-lub")
     a = ap.parse_args(argv)
+    if a.np < 1:
+        ap.error(f"--np must be >= 1, got {a.np}")
     builds = []
     for spec in a.builds or [f"this={runner.default_binary()}"]:
         name, sep, binary = spec.partition("=")
@@ -111,11 +115,12 @@ def main(argv=None):
     for name, binary in builds:
         print(f"build {name}: {binary}")
     load0 = os.getloadavg()
-    best = measure(builds, fields, a.steps, a.reps, a.out, cpu=a.cpu)
+    best = measure(builds, fields, a.steps, a.reps, a.out, cpu=a.cpu, np_=a.np)
     load1 = os.getloadavg()
     print(f"\nload average (1, 5, 15 min) at the start {load0[0]:.2f} {load0[1]:.2f} "
           f"{load0[2]:.2f}, at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
-    print(f"fastest of {a.reps} interleaved repeats, {a.steps} steps each, serial\n")
+    ranks = "serial" if a.np == 1 else f"{a.np} MPI ranks"
+    print(f"fastest of {a.reps} interleaved repeats, {a.steps} steps each, {ranks}\n")
     print(table(best, builds, fields))
 
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <vector>
 
@@ -60,7 +61,7 @@ enum {
 
 PairMRLubrication::PairMRLubrication(LAMMPS *lmp)
     : Pair(lmp), viscosity_set_(false), ai_c_(-1.0), aj_c_(-1.0), nsub_(0), sub_nall_(0),
-      sub_valid_(false), sub_skin_(0.0)
+      sub_valid_(false), sub_skin_(0.0), avx512_(false)
 {
   s_.eta = 0.0;
   s_.g_max = 0.5;
@@ -133,6 +134,12 @@ void PairMRLubrication::init_style()
     MR_FAIL(lmp, "%s needs the velocities of ghost atoms: add 'communicate single vel yes'",
             STYLE);
   neighbor->request(this);
+  // the AVX-512 gather and geometry where the CPU has them; MR_NO_AVX512 (environment)
+  // takes the portable paths instead, as on a CPU without (tests compare the two)
+  avx512_ = false;
+#ifdef MR_AVX512_GATHER
+  avx512_ = __builtin_cpu_supports("avx512f") && !std::getenv("MR_NO_AVX512");
+#endif
   set_type_properties();
   check_stability();
   widen_ghost_shell();
@@ -512,10 +519,9 @@ __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *
 }
 #endif
 void gather(const int *bi, const int *bj, const double *x, const double *v, const double *w,
-            double *B, int n, int nall)
+            double *B, int n, int nall, bool avx512)
 {
 #ifdef MR_AVX512_GATHER
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
   if (avx512) return gather_avx512(bi, bj, x, v, w, B, n, nall);
 #endif
   gather_scalar(bi, bj, x, v, w, B, n);
@@ -683,9 +689,6 @@ void PairMRLubrication::compute(int eflag, int vflag)
   double *B = blk_.data();
 
   double vacc[6][8] = {};  // the global virial in 8 partial sums (pair_forces)
-#ifdef MR_AVX512_GATHER
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
-#endif
 
   for (size_t sg = 0; sg < segs_.size(); ++sg) {
     const Segment &seg = segs_[sg];
@@ -693,13 +696,13 @@ void PairMRLubrication::compute(int eflag, int vflag)
     for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
       const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
       const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
-      gather(bi, bj, x, v, w, B, n8, atom->nlocal + atom->nghost);
+      gather(bi, bj, x, v, w, B, n8, atom->nlocal + atom->nghost, avx512_);
       const double *W = vglobal ? &subw_[k0] : nullptr;
       const double *C = uniform ? &ctab_[seg.cls * NCONST]
                                 : subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB;
       bool geometry_done = false;
 #ifdef MR_AVX512_GATHER
-      if (avx512) {
+      if (avx512_) {
         if (uniform) pair_geometry_avx512<true>(C, B, n8, s_.g_min);
         else pair_geometry_avx512<false>(C, B, n8, s_.g_min);
         geometry_done = true;

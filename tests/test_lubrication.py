@@ -337,6 +337,38 @@ def test_np1_equals_np2(tmp_path, have_mpirun):
     assert np.max(np.abs(out[1][0][1]["fx"])) > 0
 
 
+# ---- the AVX-512 paths (window gather, rsqrt/rcp geometry) against the portable ones ----------
+@pytest.mark.parametrize("np_", [1, 2])
+def test_avx512_paths_match_portable(tmp_path, monkeypatch, have_mpirun, np_):
+    if "avx512f" not in Path("/proc/cpuinfo").read_text():
+        pytest.skip("no AVX-512 on this CPU: only the portable paths exist here")
+    if np_ > 1 and not have_mpirun:
+        pytest.skip("mpirun not available")
+    atoms = random_spheres(60, 7)
+    out = {}
+    for mode in ("avx512", "portable"):
+        if mode == "portable":
+            monkeypatch.setenv("MR_NO_AVX512", "1")
+        d = tmp_path / mode
+        s = granular_header(box=BOX, boundary="p p f", newton="off")
+        s = s.replace("units           si", f"units           si\nprocessors {np_} 1 1")
+        s += atoms_lines(atoms)
+        s += ("pair_style hybrid/overlay gran model hertz tangential history "
+              f"mr/lubrication viscosity {ETA}\npair_coeff * * gran\n"
+              "pair_coeff * * mr/lubrication\nfix integ all nve/sphere\n"
+              f"dump d all custom 250 dump.txt {COLS}\ndump_modify d format {FMT}\n"
+              "timestep 2e-10\nrun 500\n")
+        run_lmp(s, d, np_=np_)
+        out[mode] = read_dump(d / "dump.txt")
+    # the first frame's forces to round-off, the trajectory after 500 steps to its growth
+    for (s1, f1), (s2, f2), tol in zip(out["avx512"], out["portable"], (1e-14, 1e-13, 1e-12)):
+        assert s1 == s2
+        for c in ("x", "vx", "fx", "fz", "tqy"):
+            sc = np.max(np.abs(f1[c]))
+            assert np.max(np.abs(f1[c] - f2[c])) <= tol * sc, (s1, c)
+    assert np.max(np.abs(out["avx512"][0][1]["fx"])) > 0
+
+
 # ---- stability: water at the paper's step runs; 0.1 Pa s oil stops with the message -----------
 def test_water_at_paper_step_runs_oil_stops(tmp_path):
     atoms = two_spheres(8, 2e-6, 0.01)
@@ -459,10 +491,11 @@ def test_cost_benchmark_cpu_columns(tmp_path, monkeypatch):
     import lubrication_cost as lc
     cpu = {("no", 101): [1.30, 1.10], ("no", 1): [0.52, 0.50],
            ("yes", 101): [1.50, 1.40], ("yes", 1): [0.60, 0.55]}
-    calls = []
+    calls, ranks = [], []
 
-    def fake(folder, binary, field, lub, steps):
+    def fake(folder, binary, field, lub, steps, np_=1):
         calls.append((lub, steps))
+        ranks.append(np_)
         seq = cpu[(lub, steps)]
         return dict({k: 1.0 for k in lc.PARTS}, cpu_s=seq[(calls.count((lub, steps)) - 1) % 2])
     monkeypatch.setattr(lc, "one_run", fake)
@@ -475,3 +508,15 @@ def test_cost_benchmark_cpu_columns(tmp_path, monkeypatch):
     assert t.splitlines()[-1].rstrip().endswith(f"{0.85 / 0.60:.2f} |"), t
     plain = lc.measure([("b", "bin")], ["off"], 101, 1, tmp_path, verbose=False)
     assert "CPU" not in lc.table(plain, [("b", "bin")], ["off"])
+    assert set(ranks) == {1}
+    lc.measure([("b", "bin")], ["off"], 101, 1, tmp_path, verbose=False, cpu=True, np_=2)
+    assert ranks[-4:] == [2, 2, 2, 2]  # the long and the one-step runs, both on --np ranks
+
+
+def test_cost_benchmark_bad_np(capsys):
+    sys.path.insert(0, str(mrharness.ROOT / "benchmarks"))
+    import lubrication_cost as lc
+    with pytest.raises(SystemExit) as e:
+        lc.main(["--np", "0", "--fields", "off"])
+    assert e.value.code == 2
+    assert "--np must be >= 1, got 0" in capsys.readouterr().err
