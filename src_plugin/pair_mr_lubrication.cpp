@@ -363,7 +363,7 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 }
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
-#define MR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define MR_CLONES __attribute__((target_clones("avx512f", "arch=x86-64-v3", "default")))
 #else
 #define MR_CLONES
 #endif
