@@ -9,7 +9,9 @@ phi 0.28, dt 2e-10 s; serial, or on --np ranks), for each build (default: this t
 field and `-var lubrication no|yes`: --reps repetitions, interleaved over all runs (in
 alternating order), the fastest kept. Reported from LIGGGHTS' timer breakdown: loop, Pair,
 Neigh, Comm and Other in ms per step, and the loop-time ratio lubrication yes / no of the
-same build and field. input_decks/study_lubrication.py `cost` runs this.
+same build and field; besides, the mean loop time of the repeats with its standard error and
+the ratio of the means with its error (the fastest of a few is itself noisy: one lucky run
+of either case moves its ratio). input_decks/study_lubrication.py `cost` runs this.
 
 --cpu adds the CPU time per step (user + sys of the run, less that of a one-step run of the
 same case, divided by the steps in between; the smallest of the repeats each): on a shared
@@ -17,6 +19,7 @@ machine the wall-clock timers count the time the run waits for a core, the CPU t
 not.
 """
 import argparse
+import math
 import os
 import platform
 import sys
@@ -52,7 +55,7 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False, np_=1):
     runs (as many, interleaved with them), over steps - 1."""
     combos = [(b, f, lub) for b, _ in builds for f in fields for lub in ("no", "yes")]
     binary = dict(builds)
-    best, cpu_long, cpu_short = {}, {}, {}
+    best, cpu_long, cpu_short, loops = {}, {}, {}, {}
     for rep in range(reps):
         for b, f, lub in (combos if rep % 2 == 0 else combos[::-1]):
             key = (b, f, lub)
@@ -60,6 +63,7 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False, np_=1):
             if verbose:
                 print(f"rep {rep} {b} field {f} lubrication {lub}: loop {t['loop']:.3f} "
                       f"Pair {t['Pair']:.3f} ms/step, CPU {t['cpu_s']:.3f} s", flush=True)
+            loops.setdefault(key, []).append(t["loop"])
             if key not in best or t["loop"] < best[key]["loop"]:
                 best[key] = t
             cpu_long[key] = min(cpu_long.get(key, t["cpu_s"]), t["cpu_s"])
@@ -67,8 +71,12 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False, np_=1):
                 t1 = one_run(Path(out) / f"{b}_{f}_lub{lub}_r{rep}_1step", binary[b], f, lub, 1,
                              np_)
                 cpu_short[key] = min(cpu_short.get(key, t1["cpu_s"]), t1["cpu_s"])
-    if cpu:
-        for key, t in best.items():
+    for key, t in best.items():
+        v = loops[key]
+        t["loop_mean"] = sum(v) / len(v)
+        t["loop_sem"] = (math.sqrt(sum((x - t["loop_mean"]) ** 2 for x in v) / (len(v) - 1)
+                                   / len(v)) if len(v) > 1 else float("nan"))
+        if cpu:
             t["CPU"] = (cpu_long[key] - cpu_short[key]) / (steps - 1) * 1e3
     return best
 
@@ -77,15 +85,21 @@ def table(best, builds, fields):
     cpu = all("CPU" in t for t in best.values())
     parts = PARTS + (("CPU",) if cpu else ())
     lines = ["| build | field | lubrication | " + " | ".join(f"{p} ms/step" for p in parts)
-             + " | loop ratio yes/no |" + (" CPU ratio yes/no |" if cpu else ""),
-             "|---" * (len(parts) + 4 + cpu) + "|"]
+             + " | loop ratio yes/no | loop mean ± sem ms/step | ratio of means yes/no |"
+             + (" CPU ratio yes/no |" if cpu else ""),
+             "|---" * (len(parts) + 6 + cpu) + "|"]
     for b, _ in builds:
         for f in fields:
             for lub in ("no", "yes"):
                 t, t0 = best[(b, f, lub)], best[(b, f, "no")]
+                r = t["loop_mean"] / t0["loop_mean"]
+                dr = (r * math.hypot(t["loop_sem"] / t["loop_mean"],
+                                     t0["loop_sem"] / t0["loop_mean"]) if lub == "yes" else 0.0)
                 lines.append(f"| {b} | {f} | {lub} | "
                              + " | ".join(f"{t[p]:.3f}" for p in parts)
-                             + f" | {t['loop'] / t0['loop']:.2f} |"
+                             + f" | {t['loop'] / t0['loop']:.2f}"
+                             + f" | {t['loop_mean']:.4f} ± {t['loop_sem']:.4f}"
+                             + f" | {r:.3f} ± {dr:.3f} |"
                              + (f" {t['CPU'] / t0['CPU']:.2f} |" if cpu else ""))
     return "\n".join(lines)
 

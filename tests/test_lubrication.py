@@ -497,13 +497,20 @@ def test_cost_benchmark_cpu_columns(tmp_path, monkeypatch):
         calls.append((lub, steps))
         ranks.append(np_)
         seq = cpu[(lub, steps)]
-        return dict({k: 1.0 for k in lc.PARTS}, cpu_s=seq[(calls.count((lub, steps)) - 1) % 2])
+        n = calls.count((lub, steps)) - 1
+        loop = {"no": [0.10, 0.12], "yes": [0.13, 0.17]}[lub][n % 2]
+        return dict({k: 1.0 for k in lc.PARTS}, loop=loop, cpu_s=seq[n % 2])
     monkeypatch.setattr(lc, "one_run", fake)
     best = lc.measure([("b", "bin")], ["off"], 101, 2, tmp_path, verbose=False, cpu=True)
     assert len(calls) == 8
     assert abs(best[("b", "off", "no")]["CPU"] - (1.10 - 0.50) / 100 * 1e3) < 1e-12
     assert abs(best[("b", "off", "yes")]["CPU"] - (1.40 - 0.55) / 100 * 1e3) < 1e-12
+    # mean and standard error of the repeats' loop times, the ratio of the means and its error
+    assert abs(best[("b", "off", "no")]["loop_mean"] - 0.11) < 1e-12
+    assert abs(best[("b", "off", "yes")]["loop_sem"] - 0.02) < 1e-12  # std 0.0283 / sqrt 2
     t = lc.table(best, [("b", "bin")], ["off"])
+    r, dr = 0.15 / 0.11, 0.15 / 0.11 * np.hypot(0.02 / 0.15, 0.01 / 0.11)
+    assert f"| {r:.3f} ± {dr:.3f} |" in t.splitlines()[-1], t
     assert "CPU ms/step" in t and "CPU ratio yes/no" in t
     assert t.splitlines()[-1].rstrip().endswith(f"{0.85 / 0.60:.2f} |"), t
     plain = lc.measure([("b", "bin")], ["off"], 101, 1, tmp_path, verbose=False)
