@@ -6,6 +6,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "compute.h"
 #include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
@@ -31,7 +32,8 @@ const char *const STYLE = "Pair mr/dipole";
 
 PairMRDipole::PairMRDipole(LAMMPS *lmp)
     : Pair(lmp), halo_(false), last_eval_(-1), saved_eng_(0.0), fix_moment_(0), own_newton_(false),
-      aligned_(false), comm_eatom_(false), comm_vatom_(false), hbuilt_(-1)
+      aligned_(false), comm_eatom_(false), comm_vatom_(false), moment_wanted_(false),
+      hbuilt_(-1)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -71,6 +73,11 @@ void PairMRDipole::coeff(int narg, char **arg)
 void PairMRDipole::init_style()
 {
   MR::require_si_units(lmp, STYLE);
+  // the moment's own loop costs ~7 % of the pair where the virial is asked for every step:
+  // only where a compute mr/pair reads it
+  moment_wanted_ = false;
+  for (int i = 0; i < modify->ncompute; ++i)
+    if (strcmp(modify->compute[i]->style, "mr/pair") == 0) moment_wanted_ = true;
   int ninstances = 0;
   MR::dipole_pair(lmp, &ninstances);
   if (ninstances > 1)
@@ -335,7 +342,7 @@ void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const d
   const int nlocal = atom->nlocal;
   for (int k = 0; k < n; ++k)
     ev_tally_xyz(i, bj[k], nlocal, newton, U[k], 0.0, Fx[k], Fy[k], Fz[k], dx[k], dy[k], dz[k]);
-  if (!vflag_global) return;
+  if (!vflag_global || !moment_wanted_) return;
   // the moment r_ij x F_i, weighted as ev_tally weights the virial (newton 0: half per owned atom)
   double s[3] = {0.0, 0.0, 0.0};
   for (int k = 0; k < n; ++k) {

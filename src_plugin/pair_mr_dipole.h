@@ -61,6 +61,7 @@ class PairMRDipole : public Pair {
   bool own_newton_;  // newton off: our list is newton on, ghosts reverse-communicated
   bool aligned_;     // at the last evaluation all moments lay along their fields' direction
   bool comm_eatom_, comm_vatom_;  // per-atom energy/virial tallied (and communicated) now
+  bool moment_wanted_;  // a compute mr/pair reads pvector (init_style): tally the moment
 
   MR::Halo halo_list_;           // own halo (keyword halo)
   std::vector<MR::HaloRecord> hsend_;
