@@ -51,7 +51,7 @@ void set_consts(double *c, int stride, const MR::LubricationPrefactors &p, doubl
 enum {
   D0, D1, D2, DV0, DV1, DV2, WI0, WI1, WI2, WJ0, WJ1, WJ2,
   F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2,
-  // the geometry of the pairs (pair_geometry*): 0 for a pair of the shell, else 1; 1/r,
+  // the geometry of the pairs (pair_geometry): 0 for a pair of the shell, else 1; 1/r,
   // 1/xe; ln xe's exponent and f, s (log_reduce, log_finish)
   G_KEEP, G_RINV, G_IXE, G_DK, G_F, G_S,
   NFIELD
@@ -134,8 +134,8 @@ void PairMRLubrication::init_style()
     MR_FAIL(lmp, "%s needs the velocities of ghost atoms: add 'communicate single vel yes'",
             STYLE);
   neighbor->request(this);
-  // the AVX-512 gather and geometry where the CPU has them; MR_NO_AVX512 (environment)
-  // takes the portable paths instead, as on a CPU without (tests compare the two)
+  // the AVX-512 gather where the CPU has it; MR_NO_AVX512 (environment) takes the
+  // portable one instead, as on a CPU without (tests compare the two)
   avx512_ = false;
 #ifdef MR_AVX512_GATHER
   avx512_ = __builtin_cpu_supports("avx512f") && !std::getenv("MR_NO_AVX512");
@@ -367,80 +367,23 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 #else
 #define MR_CLONES
 #endif
-// A block's forces, and its global virial into acc unless W is null (one call per
-// block); the geometry too unless geometry_done
+// A block's geometry and forces, and its global virial into acc unless W is null (one
+// call per block)
 MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min,
-                                    const double *W, double (*acc)[8], bool geometry_done)
+                                    const double *W, double (*acc)[8])
 {
-  if (!geometry_done) pair_geometry<true>(C, B, n, g_min);
+  pair_geometry<true>(C, B, n, g_min);
   if (W) pair_forces<true, true>(C, B, n, g_min, W, acc);
   else pair_forces<true, false>(C, B, n, g_min, W, acc);
 }
 MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min,
-                                     const double *W, double (*acc)[8], bool geometry_done)
+                                     const double *W, double (*acc)[8])
 {
-  if (!geometry_done) pair_geometry<false>(C, B, n, g_min);
+  pair_geometry<false>(C, B, n, g_min);
   if (W) pair_forces<false, true>(C, B, n, g_min, W, acc);
   else pair_forces<false, false>(C, B, n, g_min, W, acc);
 }
 
-#ifdef MR_AVX512_GATHER
-// pair_geometry on AVX-512 without the divider: 1/sqrt by vrsqrt14pd (relative error
-// < 2^-14) and two Newton steps, the two reciprocals by vrcp14pd and two Newton steps
-// (error ~ 2^-14^4, i.e. the last bit); the rest as pair_geometry. The square root and
-// the two divisions a pair take half of the geometry's time there.
-template <bool UNIFORM>
-__attribute__((target("avx512f"))) void pair_geometry_avx512(const double *C, double *B,
-                                                              int n, double g_min)
-{
-  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0),
-                two = _mm512_set1_pd(2.0), half = _mm512_set1_pd(0.5),
-                threehalf = _mm512_set1_pd(1.5), gmin = _mm512_set1_pd(g_min),
-                big = _mm512_set1_pd(4503599627370496.0 + 1023.0);
-  const __m512i shift = _mm512_set1_epi64((INT64_C(0x3ff00000) - 0x3fe6a09e) << 32),
-                kbits = _mm512_set1_epi64(INT64_C(0x4330000000000000)),
-                mant = _mm512_set1_epi64(INT64_C(0x000fffffffffffff)),
-                mexp = _mm512_set1_epi64(INT64_C(0x3fe6a09e) << 32);
-  // (the zero-masked forms with all lanes set: GCC 12 warns about the unmasked ones'
-  // undefined pass-through operand)
-  for (int k = 0; k < n; k += 8) {
-#define MR_LC(F) (UNIFORM ? _mm512_set1_pd(C[(F)]) : _mm512_loadu_pd(C + (F) * NB + k))
-#define MR_LB(F) _mm512_loadu_pd(B + (F) * NB + k)
-    const __m512d d0 = MR_LB(D0), d1 = MR_LB(D1), d2 = MR_LB(D2);
-    const __m512d rsq = _mm512_fmadd_pd(d2, d2, _mm512_fmadd_pd(d1, d1, _mm512_mul_pd(d0, d0)));
-    const __m512d rc2 = MR_LC(C_RC2);
-    const __mmask8 keep = _mm512_cmp_pd_mask(rsq, rc2, _CMP_LT_OQ) &
-                          _mm512_cmp_pd_mask(rsq, zero, _CMP_NEQ_OQ);
-    const __m512d xx = _mm512_mask_blend_pd(keep, rc2, rsq);
-    const __m512d hx = _mm512_mul_pd(half, xx);
-    __m512d y = _mm512_maskz_rsqrt14_pd(0xff, xx);
-    for (int it = 0; it < 2; ++it)
-      y = _mm512_mul_pd(y, _mm512_fnmadd_pd(_mm512_mul_pd(hx, y), y, threehalf));
-    const __m512d r = _mm512_mul_pd(xx, y);
-    const __m512d xe = _mm512_maskz_max_pd(
-        0xff, _mm512_mul_pd(_mm512_sub_pd(r, MR_LC(C_ASUM)), MR_LC(C_TWO_BY_ASUM)), gmin);
-    __m512d ixe = _mm512_maskz_rcp14_pd(0xff, xe);
-    for (int it = 0; it < 2; ++it) ixe = _mm512_fmadd_pd(ixe, _mm512_fnmadd_pd(xe, ixe, one), ixe);
-    // MR::log_reduce
-    const __m512i ix = _mm512_add_epi64(_mm512_castpd_si512(xe), shift);
-    const __m512d dk = _mm512_sub_pd(
-        _mm512_castsi512_pd(_mm512_or_si512(_mm512_maskz_srli_epi64(0xff, ix, 52), kbits)), big);
-    const __m512d f = _mm512_sub_pd(
-        _mm512_castsi512_pd(_mm512_add_epi64(_mm512_and_si512(ix, mant), mexp)), one);
-    const __m512d t = _mm512_add_pd(two, f);
-    __m512d it2 = _mm512_maskz_rcp14_pd(0xff, t);
-    for (int it = 0; it < 2; ++it) it2 = _mm512_fmadd_pd(it2, _mm512_fnmadd_pd(t, it2, one), it2);
-    _mm512_storeu_pd(B + G_KEEP * NB + k, _mm512_mask_blend_pd(keep, zero, one));
-    _mm512_storeu_pd(B + G_RINV * NB + k, y);
-    _mm512_storeu_pd(B + G_IXE * NB + k, ixe);
-    _mm512_storeu_pd(B + G_DK * NB + k, dk);
-    _mm512_storeu_pd(B + G_F * NB + k, f);
-    _mm512_storeu_pd(B + G_S * NB + k, _mm512_mul_pd(f, it2));
-#undef MR_LC
-#undef MR_LB
-  }
-}
-#endif
 #pragma GCC pop_options
 
 // The gather of a block: del = x_i - x_j, dv = v_j - v_i, w_i, w_j of pairs [0, n) into B,
@@ -700,16 +643,8 @@ void PairMRLubrication::compute(int eflag, int vflag)
       const double *W = vglobal ? &subw_[k0] : nullptr;
       const double *C = uniform ? &ctab_[seg.cls * NCONST]
                                 : subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB;
-      bool geometry_done = false;
-#ifdef MR_AVX512_GATHER
-      if (avx512_) {
-        if (uniform) pair_geometry_avx512<true>(C, B, n8, s_.g_min);
-        else pair_geometry_avx512<false>(C, B, n8, s_.g_min);
-        geometry_done = true;
-      }
-#endif
-      if (uniform) block_forces_uniform(C, B, n8, s_.g_min, W, vacc, geometry_done);
-      else block_forces_pairwise(C, B, n8, s_.g_min, W, vacc, geometry_done);
+      if (uniform) block_forces_uniform(C, B, n8, s_.g_min, W, vacc);
+      else block_forces_pairwise(C, B, n8, s_.g_min, W, vacc);
       // added pair by pair (a ghost j owned elsewhere writes to a sink), without a branch:
       // the runs of one i are 1-7 pairs long, a branch at their ends mispredicts often
       double sink[6];

@@ -53,7 +53,7 @@ class PairMRLubrication : public Pair {
   int nsub_, sub_nall_;
   bool sub_valid_;
   double sub_skin_;
-  bool avx512_;  // the AVX-512 gather and geometry (init_style)
+  bool avx512_;  // the AVX-512 gather (init_style)
   std::vector<double> blk_;  // one block's per-step fields
 
   bool sublist_stale() const;
