@@ -312,23 +312,25 @@ def test_squeeze_approach_follows_ode(tmp_path):
 
 
 # ---- np 1 = np 2, many spheres in a periodic box, a short trajectory ---------------------------
+def box_trajectory(d, np_, every, atoms=None):
+    """60 random spheres in a periodic box with gran + lubrication, 500 steps on np_ ranks:
+    the dump frames every `every` steps."""
+    s = granular_header(box=BOX, boundary="p p f", newton="off")
+    s = s.replace("units           si", f"units           si\nprocessors {np_} 1 1")
+    s += atoms_lines(random_spheres(60, 7) if atoms is None else atoms)
+    s += ("pair_style hybrid/overlay gran model hertz tangential history "
+          f"mr/lubrication viscosity {ETA}\npair_coeff * * gran\n"
+          "pair_coeff * * mr/lubrication\nfix integ all nve/sphere\n"
+          f"dump d all custom {every} dump.txt {COLS}\ndump_modify d format {FMT}\n"
+          "timestep 2e-10\nrun 500\n")
+    run_lmp(s, d, np_=np_)
+    return read_dump(d / "dump.txt")
+
+
 def test_np1_equals_np2(tmp_path, have_mpirun):
     if not have_mpirun:
         pytest.skip("mpirun not available")
-    atoms = random_spheres(60, 7)
-    out = {}
-    for np_ in (1, 2):
-        d = tmp_path / f"np{np_}"
-        s = granular_header(box=BOX, boundary="p p f", newton="off")
-        s = s.replace("units           si", f"units           si\nprocessors {np_} 1 1")
-        s += atoms_lines(atoms)
-        s += ("pair_style hybrid/overlay gran model hertz tangential history "
-              f"mr/lubrication viscosity {ETA}\npair_coeff * * gran\n"
-              "pair_coeff * * mr/lubrication\nfix integ all nve/sphere\n"
-              f"dump d all custom 500 dump.txt {COLS}\ndump_modify d format {FMT}\n"
-              "timestep 2e-10\nrun 500\n")
-        run_lmp(s, d, np_=np_)
-        out[np_] = read_dump(d / "dump.txt")
+    out = {np_: box_trajectory(tmp_path / f"np{np_}", np_, 500) for np_ in (1, 2)}
     for (s1, f1), (s2, f2) in zip(out[1], out[2]):
         assert s1 == s2
         for c in ("x", "vx", "fx", "fz", "tqy"):
@@ -337,29 +339,16 @@ def test_np1_equals_np2(tmp_path, have_mpirun):
     assert np.max(np.abs(out[1][0][1]["fx"])) > 0
 
 
-# ---- the AVX-512 paths (window gather, rsqrt/rcp geometry) against the portable ones ----------
+# ---- the AVX-512 gather (with its window of 8 atoms) against the portable one ------------------
 @pytest.mark.parametrize("np_", [1, 2])
 def test_avx512_paths_match_portable(tmp_path, monkeypatch, have_mpirun, np_):
     if "avx512f" not in Path("/proc/cpuinfo").read_text():
         pytest.skip("no AVX-512 on this CPU: only the portable paths exist here")
     if np_ > 1 and not have_mpirun:
         pytest.skip("mpirun not available")
-    atoms = random_spheres(60, 7)
-    out = {}
-    for mode in ("avx512", "portable"):
-        if mode == "portable":
-            monkeypatch.setenv("MR_NO_AVX512", "1")
-        d = tmp_path / mode
-        s = granular_header(box=BOX, boundary="p p f", newton="off")
-        s = s.replace("units           si", f"units           si\nprocessors {np_} 1 1")
-        s += atoms_lines(atoms)
-        s += ("pair_style hybrid/overlay gran model hertz tangential history "
-              f"mr/lubrication viscosity {ETA}\npair_coeff * * gran\n"
-              "pair_coeff * * mr/lubrication\nfix integ all nve/sphere\n"
-              f"dump d all custom 250 dump.txt {COLS}\ndump_modify d format {FMT}\n"
-              "timestep 2e-10\nrun 500\n")
-        run_lmp(s, d, np_=np_)
-        out[mode] = read_dump(d / "dump.txt")
+    out = {"avx512": box_trajectory(tmp_path / "avx512", np_, 250)}
+    monkeypatch.setenv("MR_NO_AVX512", "1")
+    out["portable"] = box_trajectory(tmp_path / "portable", np_, 250)
     # the first frame's forces to round-off, the trajectory after 500 steps to its growth
     for (s1, f1), (s2, f2), tol in zip(out["avx512"], out["portable"], (1e-14, 1e-13, 1e-12)):
         assert s1 == s2
