@@ -273,10 +273,11 @@ void PairMRLubrication::set_type_prefactors()
 // ghost: ghosts keep their index until LIGGGHTS reneighbors) has moved more than half the
 // shell since, or a radius has changed. Its pairs are grouped by class (a pair of types,
 // each of one radius: one set of constants, so a step reads no radius, type or
-// per-pair constant), in the list's order within a class. A step runs over it in blocks of
-// NB pairs: gather the positions and velocities, one vectorized loop of the arithmetic
-// (pair_forces; pairs of the shell get zero forces there, no branch), then the forces
-// added to the atoms. Measured: doc/pair_mr_lubrication.md, "Cost".
+// per-pair constant), in the list's order within a class, each class padded to whole
+// groups of 8. A step runs over it in blocks of NB pairs: gather the positions and
+// velocities, two vectorized loops of the arithmetic (pair_geometry, pair_forces; pairs of
+// the shell get zero forces there, no branch), then the forces added to the atoms.
+// Measured: doc/pair_mr_lubrication.md, "Cost".
 namespace {
 // The forces and torques of n pairs (n a multiple of 8), and with VIRIAL
 // their global virial: independent iterations without branches, one loop that GCC
@@ -431,7 +432,7 @@ __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *
     __m512d xi[3], vi[3], wi[3];
     const int i0 = bi[k];
     if (bi[k + 7] >= i0 && bi[k + 7] - i0 < 8 && i0 + 8 <= nall) {
-      // i is sorted within a class (dummy pairs, i = 0, are not): lane l's row is
+      // i is sorted within a class (its dummy pairs repeat its last i): lane l's row is
       // i_l - i0 < 8 of the window
       const __m512i d = _mm512_maskz_cvtepi32_epi64(
           0xff, _mm256_sub_epi32(ii, _mm256_set1_epi32(i0)));
@@ -647,7 +648,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
       else block_forces_pairwise(C, B, n8, s_.g_min, W, vacc);
       // added pair by pair (a ghost j owned elsewhere writes to a sink), without a branch:
       // the runs of one i are 1-7 pairs long, a branch at their ends mispredicts often
-      double sink[6];
+      double sink[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
       for (int k = 0; k < n; ++k) {
         const int i = bi[k], js = bs[k];
         double *fi = f + 3 * i, *ti = tq + 3 * i;
