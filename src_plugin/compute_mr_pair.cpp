@@ -5,6 +5,7 @@
 #include "update.h"
 
 #include "mr_args.h"
+#include "pair_mr_dipole.h"
 
 using namespace LAMMPS_NS;
 
@@ -47,6 +48,8 @@ Pair *ComputeMRPair::find_pair()
             "hybrid/overlay, of exactly that name, once)", STYLE, pstyle_);
   if (p->nextra <= 0 || !p->pvector)
     MR_FAIL(lmp, "%s: pair style '%s' tallies no extra quantities", STYLE, pstyle_);
+  // mr/dipole tallies its moment only where asked (it costs a loop of its own)
+  if (PairMRDipole *d = dynamic_cast<PairMRDipole *>(p)) d->want_moment();
   return p;
 }
 

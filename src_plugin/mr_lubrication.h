@@ -95,9 +95,9 @@ inline void lubrication_prefactors(const LubricationSettings &s, double ai, doub
 // without its branches, so that GCC vectorizes a loop of it (SSE2: 64-bit integer shifts,
 // adds and masks; the exponent converted to double by the 2^52 trick, as SSE2/AVX2 have
 // no int64 -> double conversion). std::log is a library call that stays scalar.
-// In two parts, so that a caller can compute s = f / (2 + f) its own way: log_reduce
-// splits x = 2^k m, m in [sqrt(2)/2, sqrt(2)), into k (as a double) and f = m - 1;
-// log_finish(k, f, s) is ln x.
+// In two parts, so that a pair loop can split it over two loops (the geometry's and the
+// forces'): log_reduce splits x = 2^k m, m in [sqrt(2)/2, sqrt(2)), into k (as a double)
+// and f = m - 1; log_finish(k, f, s = f / (2 + f)) is ln x.
 inline void log_reduce(double x, double &dk, double &f)
 {
   uint64_t ix;

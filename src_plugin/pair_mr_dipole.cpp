@@ -6,7 +6,6 @@
 
 #include "atom.h"
 #include "comm.h"
-#include "compute.h"
 #include "domain.h"
 #include "error.h"
 #include "fix_property_atom.h"
@@ -74,10 +73,9 @@ void PairMRDipole::init_style()
 {
   MR::require_si_units(lmp, STYLE);
   // the moment's own loop costs ~7 % of the pair where the virial is asked for every step:
-  // only where a compute mr/pair reads it
+  // only where a compute mr/pair reads it (its constructor and init, which runs after this,
+  // call want_moment)
   moment_wanted_ = false;
-  for (int i = 0; i < modify->ncompute; ++i)
-    if (strcmp(modify->compute[i]->style, "mr/pair") == 0) moment_wanted_ = true;
   int ninstances = 0;
   MR::dipole_pair(lmp, &ninstances);
   if (ninstances > 1)

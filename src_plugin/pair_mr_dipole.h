@@ -43,6 +43,8 @@ class PairMRDipole : public Pair {
   // This run the pair finds its partners itself (`halo`): LIGGGHTS' ghost shell
   // need only reach contact range. Set by init_style.
   bool own_halo() const { return halo_; }
+  // compute mr/pair reads the moment of the pair forces: tally it (from now on)
+  void want_moment() { moment_wanted_ = true; }
 
  private:
   MR::DipoleSettings set_;       // pair_style keywords

@@ -279,9 +279,9 @@ void PairMRLubrication::set_type_prefactors()
 // the shell get zero forces there, no branch), then the forces added to the atoms.
 // Measured: doc/pair_mr_lubrication.md, "Cost".
 namespace {
-// The forces and torques of n pairs (n a multiple of 8), and with VIRIAL
-// their global virial: independent iterations without branches, one loop that GCC
-// vectorizes (log_positive instead of std::log). The constants C are one class's
+// The geometry and the forces of n pairs (n a multiple of 8), and with VIRIAL their
+// global virial: independent iterations without branches, two loops that GCC vectorizes
+// (MR::log_reduce and log_finish instead of std::log). The constants C are one class's
 // (UNIFORM: one pair of types, each of one radius) or each pair's (C[field][k]). Built for
 // AVX-512 and AVX2 as well as the baseline where GCC supports function multiversioning,
 // with FMA contraction (13 % of the pair's time on the project's machine): the AVX2 and
@@ -363,8 +363,12 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 #undef MR_B
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__) && \
+    __GNUC__ >= 12
+// (x86-64-v3: AVX2 with FMA; GCC's "avx2" target has no FMA; the arch= clone needs GCC 12)
 #define MR_CLONES __attribute__((target_clones("avx512f", "arch=x86-64-v3", "default")))
+#elif defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__AVX2__)
+#define MR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define MR_CLONES
 #endif
@@ -389,8 +393,9 @@ MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g
 
 // The gather of a block: del = x_i - x_j, dv = v_j - v_i, w_i, w_j of pairs [0, n) into B,
 // for whole groups of 8 pairs (the indices past n must be valid atoms). AVX-512 gathers
-// where the CPU has them (18 gathers per 8 pairs instead of 144 scalar loads and 96
-// stores); the same subtractions, so the same bits, as the scalar loop.
+// where the CPU has them (up to 18 gathers per 8 pairs instead of 144 scalar loads and 96
+// stores; 9 where the i side comes from a window, rows_window); the same subtractions, so
+// the same bits, as the scalar loop.
 void gather_scalar(const int *bi, const int *bj, const double *x, const double *v,
                    const double *w, double *B, int n)
 {
@@ -420,7 +425,7 @@ __attribute__((target("avx512f"), always_inline)) inline void rows_window(
 __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *bj,
                                                       const double *x, const double *v,
                                                       const double *w, double *B, int n,
-                                                      int nall)
+                                                      int nall, bool sorted)
 {
   for (int k = 0; k < n; k += 8) {
     __m256i ii = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(bi + k));
@@ -431,9 +436,9 @@ __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *
     const __m512d zero = _mm512_setzero_pd();
     __m512d xi[3], vi[3], wi[3];
     const int i0 = bi[k];
-    if (bi[k + 7] >= i0 && bi[k + 7] - i0 < 8 && i0 + 8 <= nall) {
-      // i is sorted within a class (its dummy pairs repeat its last i): lane l's row is
-      // i_l - i0 < 8 of the window
+    if (sorted && bi[k + 7] >= i0 && bi[k + 7] - i0 < 8 && i0 + 8 <= nall) {
+      // i does not decrease within the class (checked at the build; its dummy pairs repeat
+      // its last i): lane l's row is i_l - i0 < 8 of the window
       const __m512i d = _mm512_maskz_cvtepi32_epi64(
           0xff, _mm256_sub_epi32(ii, _mm256_set1_epi32(i0)));
       const __m512i d3 = _mm512_add_epi64(d, _mm512_add_epi64(d, d));
@@ -463,10 +468,10 @@ __attribute__((target("avx512f"))) void gather_avx512(const int *bi, const int *
 }
 #endif
 void gather(const int *bi, const int *bj, const double *x, const double *v, const double *w,
-            double *B, int n, int nall, bool avx512)
+            double *B, int n, int nall, bool avx512, bool sorted)
 {
 #ifdef MR_AVX512_GATHER
-  if (avx512) return gather_avx512(bi, bj, x, v, w, B, n, nall);
+  if (avx512) return gather_avx512(bi, bj, x, v, w, B, n, nall, sorted);
 #endif
   gather_scalar(bi, bj, x, v, w, B, n);
 }
@@ -573,7 +578,7 @@ void PairMRLubrication::build_sublist()
   for (int c = 0; c < nclass; ++c)
     if (count[c] > 0) {
       start[c] = mp;
-      segs_.push_back(Segment{mp, mp + count[c], c});
+      segs_.push_back(Segment{mp, mp + count[c], c, true});
       mp += (count[c] + 7) & ~7;
     }
   // the global virial's weight of each pair: 1/2 for a ghost j owned on another rank with
@@ -585,8 +590,11 @@ void PairMRLubrication::build_sublist()
     si[at] = subi_[k], sj[at] = subj_[k], ss[at] = subs_[k];
     sw[at] = subs_[k] >= 0 ? 1.0 : 0.5;
   }
-  for (const Segment &sg : segs_)
+  for (Segment &sg : segs_) {
     for (int k = sg.end; k < ((sg.end + 7) & ~7); ++k) si[k] = sj[k] = si[sg.end - 1];
+    // (LIGGGHTS' lists run over i in order, so this holds; the window gather relies on it)
+    for (int k = sg.begin + 1; k < sg.end; ++k) sg.sorted = sg.sorted && si[k] >= si[k - 1];
+  }
   subi_.swap(si), subj_.swap(sj), subs_.swap(ss), subw_.swap(sw);
   // the pairs of no class, the last segment: constants per pair (prefactors computed once
   // per run of equal radii); its dummy lanes take the last pair's (finite forces, which
@@ -640,7 +648,7 @@ void PairMRLubrication::compute(int eflag, int vflag)
     for (int k0 = seg.begin; k0 < seg.end; k0 += NB) {
       const int n = seg.end - k0 < NB ? seg.end - k0 : NB, n8 = (n + 7) & ~7;
       const int *bi = &subi_[k0], *bj = &subj_[k0], *bs = &subs_[k0];
-      gather(bi, bj, x, v, w, B, n8, atom->nlocal + atom->nghost, avx512_);
+      gather(bi, bj, x, v, w, B, n8, atom->nlocal + atom->nghost, avx512_, seg.sorted);
       const double *W = vglobal ? &subw_[k0] : nullptr;
       const double *C = uniform ? &ctab_[seg.cls * NCONST]
                                 : subc_.data() + ((k0 - seg.begin) / NB) * NCONST * NB;

@@ -47,6 +47,7 @@ class PairMRLubrication : public Pair {
   std::vector<int> subi_, subj_, subs_;
   struct Segment {
     int begin, end, cls;  // pairs [begin, end) of the sub-list, all of class cls
+    bool sorted;          // i does not decrease over them (the window gather needs it)
   };
   std::vector<Segment> segs_;
   std::vector<double> subc_, subx_, subrad_, subw_;
