@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """What pair_style mr/lubrication costs on the paper's shear cell, side by side in one run.
 
-    python benchmarks/lubrication_cost.py [NAME=BINARY ...] [--fields off,on] [--steps 3000]
-        [--reps 3] [--np 1] [--cpu] [--out /tmp/mr-bench-lub]
+    python benchmarks/lubrication_cost.py [NAME=BINARY ...] [--fields off,on]
+        [--steps 3000] [--reps 3] [--np 1] [--cpu] [--out /tmp/mr-bench-lub]
 
 The real deck, input_decks/in.shear_cell, at its defaults (water, V 0.488 m/s, y walls,
 phi 0.28, dt 2e-10 s; serial, or on --np ranks), for each build (default: this tree's build/liggghts-mr),
@@ -118,6 +118,9 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.np < 1:
         ap.error(f"--np must be >= 1, got {a.np}")
+    if a.cpu and a.np > 1:
+        ap.error(f"--cpu with --np {a.np}: the CPU time would sum the ranks and mpirun, and "
+                 "count the time MPI ranks spin while they wait; use --cpu serially")
     builds = []
     for spec in a.builds or [f"this={runner.default_binary()}"]:
         name, sep, binary = spec.partition("=")

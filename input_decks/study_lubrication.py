@@ -312,7 +312,9 @@ def seed_continuation(src, plan, nout):
         return                                  # seeded before (and maybe run)
     if not (src / "done").exists():
         raise SystemExit(f"{src}: not a finished run, nothing to continue")
-    step, f = max((sweep.mrtable.restart_step(src / w), src / w) for w in sweep.mrtable.WINDOW)
+    # (an unreadable window file counts as step 0, i.e. not the latest)
+    step, f = max((sweep.mrtable.restart_step(src / w) or 0, src / w)
+                  for w in sweep.mrtable.WINDOW)
     if not step or step % nout:
         raise SystemExit(f"{f}: step {step} is not on a row of every {nout} steps")
     dst.mkdir(parents=True, exist_ok=True)

@@ -146,7 +146,7 @@ def run_result(out, name, seed, t_run, V):
     from mrpost.chains import analyse_frame
     from mrpost.psd import frame_psd
     st = study_cases.folder_result(out / f"{name}_s{seed}", V)
-    if st is None:
+    if st is None or st["note"]:  # not done, or failed after its steps: not in the table
         return None
     tab, log = st["stress"], st["log"]
     bulk = sweep.steady_stress(tab, "tau_bulk")

@@ -349,12 +349,11 @@ def test_avx512_paths_match_portable(tmp_path, monkeypatch, have_mpirun, np_):
     out = {"avx512": box_trajectory(tmp_path / "avx512", np_, 250)}
     monkeypatch.setenv("MR_NO_AVX512", "1")
     out["portable"] = box_trajectory(tmp_path / "portable", np_, 250)
-    # the first frame's forces to round-off, the trajectory after 500 steps to its growth
-    for (s1, f1), (s2, f2), tol in zip(out["avx512"], out["portable"], (1e-14, 1e-13, 1e-12)):
+    # the gathers load the same values and the same clone does the arithmetic: the same bits
+    for (s1, f1), (s2, f2) in zip(out["avx512"], out["portable"]):
         assert s1 == s2
         for c in ("x", "vx", "fx", "fz", "tqy"):
-            sc = np.max(np.abs(f1[c]))
-            assert np.max(np.abs(f1[c] - f2[c])) <= tol * sc, (s1, c)
+            assert np.array_equal(f1[c], f2[c]), (s1, c)
     assert np.max(np.abs(out["avx512"][0][1]["fx"])) > 0
 
 
@@ -516,3 +515,7 @@ def test_cost_benchmark_bad_np(capsys):
         lc.main(["--np", "0", "--fields", "off"])
     assert e.value.code == 2
     assert "--np must be >= 1, got 0" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        lc.main(["--np", "2", "--cpu", "--fields", "off"])
+    assert e.value.code == 2
+    assert "--cpu with --np 2" in capsys.readouterr().err
