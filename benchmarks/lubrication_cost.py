@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "postprocess"))
 import mrbench as mb  # noqa: E402
 from mrpost import runner  # noqa: E402
+from mrpost.stats import seed_mean  # noqa: E402
 
 DECK = ROOT / "input_decks" / "in.shear_cell"
 PARTS = ("loop", "Pair", "Neigh", "Comm", "Other")
@@ -72,10 +73,7 @@ def measure(builds, fields, steps, reps, out, verbose=True, cpu=False, np_=1):
                              np_)
                 cpu_short[key] = min(cpu_short.get(key, t1["cpu_s"]), t1["cpu_s"])
     for key, t in best.items():
-        v = loops[key]
-        t["loop_mean"] = sum(v) / len(v)
-        t["loop_sem"] = (math.sqrt(sum((x - t["loop_mean"]) ** 2 for x in v) / (len(v) - 1)
-                                   / len(v)) if len(v) > 1 else float("nan"))
+        t["loop_mean"], t["loop_sem"] = seed_mean(loops[key])
         if cpu:
             t["CPU"] = (cpu_long[key] - cpu_short[key]) / (steps - 1) * 1e3
     return best
