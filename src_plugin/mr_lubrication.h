@@ -95,43 +95,29 @@ inline void lubrication_prefactors(const LubricationSettings &s, double ai, doub
 // without its branches, so that GCC vectorizes a loop of it (SSE2: 64-bit integer shifts,
 // adds and masks; the exponent converted to double by the 2^52 trick, as SSE2/AVX2 have
 // no int64 -> double conversion). std::log is a library call that stays scalar.
-// In two parts, so that a pair loop can split it over two loops (the geometry's and the
-// forces'): log_reduce splits x = 2^k m, m in [sqrt(2)/2, sqrt(2)), into k (as a double)
-// and f = m - 1; log_finish(k, f, s = f / (2 + f)) is ln x.
-inline void log_reduce(double x, double &dk, double &f)
-{
-  uint64_t ix;
-  std::memcpy(&ix, &x, sizeof ix);
-  // shift the exponent field by the high word of sqrt(2)/2, read k, put m's exponent back
-  ix += (UINT64_C(0x3ff00000) - 0x3fe6a09e) << 32;
-  const uint64_t kb = (ix >> 52) | UINT64_C(0x4330000000000000);  // 2^52 + (k + 1023)
-  const uint64_t mb = (ix & UINT64_C(0x000fffffffffffff)) + (UINT64_C(0x3fe6a09e) << 32);
-  double kd, m;
-  std::memcpy(&kd, &kb, sizeof kd);
-  std::memcpy(&m, &mb, sizeof m);
-  dk = kd - (4503599627370496.0 + 1023.0);  // exact
-  f = m - 1.0;
-}
-
-inline double log_finish(double dk, double f, double s)
+inline double log_positive(double x)
 {
   const double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
   const double Lg1 = 6.666666666666735130e-01, Lg2 = 3.999999999940941908e-01,
                Lg3 = 2.857142874366239149e-01, Lg4 = 2.222219843214978396e-01,
                Lg5 = 1.818357216161805012e-01, Lg6 = 1.531383769920937332e-01,
                Lg7 = 1.479819860511658591e-01;
-  // ln m = 2 atanh(s) = f - f^2/2 + s (f^2/2 + R(s^2))
-  const double hfsq = 0.5 * f * f, z = s * s, w = z * z;
+  uint64_t ix;
+  std::memcpy(&ix, &x, sizeof ix);
+  // x = 2^k m with m in [sqrt(2)/2, sqrt(2)): shift the exponent field by the high word of
+  // sqrt(2)/2, read k, put m's exponent back
+  ix += (UINT64_C(0x3ff00000) - 0x3fe6a09e) << 32;
+  const uint64_t kb = (ix >> 52) | UINT64_C(0x4330000000000000);  // 2^52 + (k + 1023)
+  const uint64_t mb = (ix & UINT64_C(0x000fffffffffffff)) + (UINT64_C(0x3fe6a09e) << 32);
+  double kd, m;
+  std::memcpy(&kd, &kb, sizeof kd);
+  std::memcpy(&m, &mb, sizeof m);
+  const double dk = kd - (4503599627370496.0 + 1023.0);  // exact
+  // ln m = 2 atanh(s) = f - f^2/2 + s (f^2/2 + R(s^2)), f = m - 1, s = f / (2 + f)
+  const double f = m - 1.0, hfsq = 0.5 * f * f, s = f / (2.0 + f), z = s * s, w = z * z;
   const double t1 = w * (Lg2 + w * (Lg4 + w * Lg6));
   const double t2 = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7)));
   return s * (hfsq + (t2 + t1)) + dk * ln2_lo - hfsq + f + dk * ln2_hi;
-}
-
-inline double log_positive(double x)
-{
-  double dk, f;
-  log_reduce(x, dk, f);
-  return log_finish(dk, f, f / (2.0 + f));
 }
 
 // The regularised gap xe = max(xi, g_min); a pair loop computes 1/xe and ln(1/xe) of all

@@ -50,11 +50,7 @@ void set_consts(double *c, int stride, const MR::LubricationPrefactors &p, doubl
 // the force on i and the torques (block_forces)
 enum {
   D0, D1, D2, DV0, DV1, DV2, WI0, WI1, WI2, WJ0, WJ1, WJ2,
-  F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2,
-  // the geometry of the pairs (pair_geometry): 0 for a pair of the shell, else 1; 1/r,
-  // 1/xe; ln xe's exponent and f, s (log_reduce, log_finish)
-  G_KEEP, G_RINV, G_IXE, G_DK, G_F, G_S,
-  NFIELD
+  F0, F1, F2, TI0, TI1, TI2, TJ0, TJ1, TJ2, NFIELD
 };
 
 }
@@ -275,13 +271,13 @@ void PairMRLubrication::set_type_prefactors()
 // each of one radius: one set of constants, so a step reads no radius, type or
 // per-pair constant), in the list's order within a class, each class padded to whole
 // groups of 8. A step runs over it in blocks of NB pairs: gather the positions and
-// velocities, two vectorized loops of the arithmetic (pair_geometry, pair_forces; pairs of
-// the shell get zero forces there, no branch), then the forces added to the atoms.
+// velocities, one vectorized loop of the arithmetic (pair_forces; pairs of the shell get
+// zero forces there, no branch), then the forces added to the atoms.
 // Measured: doc/pair_mr_lubrication.md, "Cost".
 namespace {
-// The geometry and the forces of n pairs (n a multiple of 8), and with VIRIAL their
-// global virial: independent iterations without branches, two loops that GCC vectorizes
-// (MR::log_reduce and log_finish instead of std::log). The constants C are one class's
+// The forces and torques of n pairs (n a multiple of 8), and with VIRIAL their global
+// virial: independent iterations without branches, one loop that GCC vectorizes
+// (log_positive instead of std::log). The constants C are one class's
 // (UNIFORM: one pair of types, each of one radius) or each pair's (C[field][k]). Built for
 // AVX-512 and AVX2 as well as the baseline where GCC supports function multiversioning,
 // with FMA contraction (13 % of the pair's time on the project's machine): the AVX2 and
@@ -289,34 +285,6 @@ namespace {
 // deterministic.
 #pragma GCC push_options
 #pragma GCC optimize("fp-contract=fast")
-// The geometry of n pairs (n a multiple of 8) from del (G_* fields): a pair of the shell
-// (or at r = 0) is computed at its cutoff and multiplied by 0 (keep); the reduced gap
-// 2 (r - a_i - a_j) / (a_i + a_j) with the pair's 2 / (a_i + a_j), regularised.
-template <bool UNIFORM>
-inline __attribute__((always_inline)) void pair_geometry(const double *__restrict C,
-                                                         double *__restrict B, int n,
-                                                         double g_min)
-{
-#define MR_C(F) (UNIFORM ? C[(F)] : C[(F) * NB + k])
-#define MR_B(F) B[(F) * NB + k]
-  for (int k = 0; k < n; ++k) {
-    const double rsq = MR_B(D0) * MR_B(D0) + MR_B(D1) * MR_B(D1) + MR_B(D2) * MR_B(D2);
-    const double rc2 = MR_C(C_RC2);
-    const double keep = (rsq < rc2) & (rsq != 0.0) ? 1.0 : 0.0;
-    const double r = std::sqrt(keep != 0.0 ? rsq : rc2);
-    const double xe = MR::regularised_gap((r - MR_C(C_ASUM)) * MR_C(C_TWO_BY_ASUM), g_min);
-    const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
-    double dk, f;
-    MR::log_reduce(xe, dk, f);
-    MR_B(G_KEEP) = keep, MR_B(G_RINV) = xe * inv, MR_B(G_IXE) = r * inv;
-    MR_B(G_DK) = dk, MR_B(G_F) = f, MR_B(G_S) = f / (2.0 + f);
-  }
-#undef MR_C
-#undef MR_B
-}
-
-// The forces and torques of n pairs (n a multiple of 8) of known geometry, and with
-// VIRIAL their global virial.
 template <bool UNIFORM, bool VIRIAL>
 inline __attribute__((always_inline)) void pair_forces(const double *__restrict C,
                                                        double *__restrict B, int n,
@@ -330,13 +298,20 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
   for (int l = 0; l < 8; ++l) {
     const int k = k0 + l;
     const double del[3] = {MR_B(D0), MR_B(D1), MR_B(D2)};
-    const double rinv = MR_B(G_RINV), keep = MR_B(G_KEEP);
+    const double rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+    // a pair of the shell (or at r = 0) is computed at its cutoff and multiplied by 0
+    const double rc2 = MR_C(C_RC2);
+    const double keep = (rsq < rc2) & (rsq != 0.0) ? 1.0 : 0.0;
+    const double r = std::sqrt(keep != 0.0 ? rsq : rc2);
+    // the reduced gap 2 (r - a_i - a_j) / (a_i + a_j) with the pair's 2 / (a_i + a_j)
+    const double xe = MR::regularised_gap((r - MR_C(C_ASUM)) * MR_C(C_TWO_BY_ASUM), g_min);
+    const double inv = 1.0 / (r * xe);  // one division for 1/r and 1/xe
+    const double rinv = xe * inv;
     const double nv[3] = {-del[0] * rinv, -del[1] * rinv, -del[2] * rinv};  // i to j
     const MR::LubricationPrefactors p = {MR_C(C_N1), MR_C(C_N2), MR_C(C_T), MR_C(C_ALI),
                                          MR_C(C_ALJ), MR_C(C_R), g_min};
     MR::LubricationCoeffs c;
-    MR::lubrication_coeffs(p, MR_B(G_IXE), -MR::log_finish(MR_B(G_DK), MR_B(G_F), MR_B(G_S)),
-                           c);
+    MR::lubrication_coeffs(p, r * inv, -MR::log_positive(xe), c);
     // keep is 0 or 1: scaling the three resistances by it zeroes all outputs of a pair of
     // the shell and leaves the others' bits as they are (6 multiplications fewer than
     // scaling the nine outputs)
@@ -372,19 +347,16 @@ inline __attribute__((always_inline)) void pair_forces(const double *__restrict 
 #else
 #define MR_CLONES
 #endif
-// A block's geometry and forces, and its global virial into acc unless W is null (one
-// call per block)
+// A block's forces, and its global virial into acc unless W is null (one call per block)
 MR_CLONES void block_forces_uniform(const double *C, double *B, int n, double g_min,
                                     const double *W, double (*acc)[8])
 {
-  pair_geometry<true>(C, B, n, g_min);
   if (W) pair_forces<true, true>(C, B, n, g_min, W, acc);
   else pair_forces<true, false>(C, B, n, g_min, W, acc);
 }
 MR_CLONES void block_forces_pairwise(const double *C, double *B, int n, double g_min,
                                      const double *W, double (*acc)[8])
 {
-  pair_geometry<false>(C, B, n, g_min);
   if (W) pair_forces<false, true>(C, B, n, g_min, W, acc);
   else pair_forces<false, false>(C, B, n, g_min, W, acc);
 }
