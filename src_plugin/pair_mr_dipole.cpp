@@ -43,7 +43,8 @@ PairMRDipole::PairMRDipole(LAMMPS *lmp)
   no_virial_fdotr_compute = 1;
   // the moment of the pair forces, sum over pairs of (x_i - x_j) x F_i (this rank's share;
   // compute mr/pair sums it): the antisymmetric part of the virial, which the symmetric
-  // virial[6] cannot hold. Tallied with the virial, i.e. on the steps it is asked for.
+  // virial[6] cannot hold. Tallied with the virial (on the steps it is asked for) where a
+  // compute mr/pair asked for it (want_moment).
   nextra = 3;
   pvector = new double[nextra];
   for (int k = 0; k < nextra; ++k) pvector[k] = 0.0;
