@@ -117,6 +117,27 @@ void random_state(std::mt19937 &g, double a, V3 &d, V3 *U, V3 *W)
   }
 }
 
+// A random pair state: sphere radii a1 = 2 um and a2 = beta a1 at reduced gap xi
+struct Case {
+  double beta, xi, a1, a2;
+  V3 d, U[2], W[2];
+};
+
+// fn(Case) for every beta of BETAS, xi of xis and repetition, the states drawn from g in
+// that order
+template <class Xis, class Fn>
+void for_each_case(std::mt19937 &g, const Xis &xis, int reps, Fn fn)
+{
+  for (double beta : BETAS)
+    for (double xi : xis)
+      for (int rep = 0; rep < reps; ++rep) {
+        Case c;
+        c.beta = beta, c.xi = xi, c.a1 = 2e-6, c.a2 = beta * c.a1;
+        random_state(g, c.a1, c.d, c.U, c.W);
+        fn(c);
+      }
+}
+
 void expect_close(const V3 &got, const V3 &ref, double scale, const char *what)
 {
   EXPECT_LE(norm(got - ref), 1e-12 * scale) << what << ": got (" << got[0] << ", " << got[1]
@@ -130,49 +151,42 @@ void expect_close(const V3 &got, const V3 &ref, double scale, const char *what)
 TEST(Lubrication, NormalTermIsJeffreyOnishiXA)
 {
   std::mt19937 g(1);
-  for (double beta : BETAS)
-    for (double xi : XIS) {
-      const double a1 = 2e-6, a2 = beta * a1;
-      V3 d, U[2], W[2], F[2], T[2];
-      random_state(g, a1, d, U, W);
-      jo_reference(Flags{true, false, false}, a1, a2, xi, d, U, W, F, T);
-      Kernel k = kernel(false, false, a1, a2, xi, d, U, W);
-      for (int p = 0; p < 2; ++p) {
-        expect_close(k.F[p], F[p], norm(F[p]), "normal force");
-        EXPECT_EQ(norm(k.T[p]), 0.0);
-      }
-      // the closed form for equal spheres: 1/(4 xi) + 9/40 ln(1/xi)
-      if (beta == 1.0) {
-        const double c = 6 * PI * ETA * a1 * (0.25 / xi + 9.0 / 40 * std::log(1 / xi));
-        V3 ref = c * dot(U[1] - U[0], d) * d;
-        expect_close(k.F[0], ref, norm(ref), "equal spheres");
-      }
+  for_each_case(g, XIS, 1, [](const Case &q) {
+    V3 F[2], T[2];
+    jo_reference(Flags{true, false, false}, q.a1, q.a2, q.xi, q.d, q.U, q.W, F, T);
+    Kernel k = kernel(false, false, q.a1, q.a2, q.xi, q.d, q.U, q.W);
+    for (int p = 0; p < 2; ++p) {
+      expect_close(k.F[p], F[p], norm(F[p]), "normal force");
+      EXPECT_EQ(norm(k.T[p]), 0.0);
     }
+    // the closed form for equal spheres: 1/(4 xi) + 9/40 ln(1/xi)
+    if (q.beta == 1.0) {
+      const double c = 6 * PI * ETA * q.a1 * (0.25 / q.xi + 9.0 / 40 * std::log(1 / q.xi));
+      V3 ref = c * dot(q.U[1] - q.U[0], q.d) * q.d;
+      expect_close(k.F[0], ref, norm(ref), "equal spheres");
+    }
+  });
 }
 
 // The whole log-order matrix (tangential yes rotation yes) is JO's XA + YA + YB + YC.
 TEST(Lubrication, FullKernelIsJeffreyOnishiMatrix)
 {
   std::mt19937 g(2);
-  for (double beta : BETAS)
-    for (double xi : XIS)
-      for (int rep = 0; rep < 3; ++rep) {
-        const double a1 = 2e-6, a2 = beta * a1;
-        V3 d, U[2], W[2], F[2], T[2];
-        random_state(g, a1, d, U, W);
-        jo_reference(Flags{true, true, true}, a1, a2, xi, d, U, W, F, T);
-        Kernel k = kernel(true, true, a1, a2, xi, d, U, W);
-        for (int p = 0; p < 2; ++p) {
-          expect_close(k.F[p], F[p], norm(F[p]), "force");
-          expect_close(k.T[p], T[p], norm(T[p]), "torque");
-        }
-        // tangential part of the force against JO's YA + YB alone
-        V3 Ft[2], Tt[2];
-        jo_reference(Flags{false, true, false}, a1, a2, xi, d, U, W, Ft, Tt);
-        Kernel kt = kernel(true, false, a1, a2, xi, d, U, W);
-        Kernel kn = kernel(false, false, a1, a2, xi, d, U, W);
-        expect_close(kt.F[0] - kn.F[0], Ft[0], norm(Ft[0]), "tangential force");
-      }
+  for_each_case(g, XIS, 3, [](const Case &q) {
+    V3 F[2], T[2];
+    jo_reference(Flags{true, true, true}, q.a1, q.a2, q.xi, q.d, q.U, q.W, F, T);
+    Kernel k = kernel(true, true, q.a1, q.a2, q.xi, q.d, q.U, q.W);
+    for (int p = 0; p < 2; ++p) {
+      expect_close(k.F[p], F[p], norm(F[p]), "force");
+      expect_close(k.T[p], T[p], norm(T[p]), "torque");
+    }
+    // tangential part of the force against JO's YA + YB alone
+    V3 Ft[2], Tt[2];
+    jo_reference(Flags{false, true, false}, q.a1, q.a2, q.xi, q.d, q.U, q.W, Ft, Tt);
+    Kernel kt = kernel(true, false, q.a1, q.a2, q.xi, q.d, q.U, q.W);
+    Kernel kn = kernel(false, false, q.a1, q.a2, q.xi, q.d, q.U, q.W);
+    expect_close(kt.F[0] - kn.F[0], Ft[0], norm(Ft[0]), "tangential force");
+  });
 }
 
 // Each term against its closed form: sliding ct du with the contact lever arms
@@ -181,30 +195,28 @@ TEST(Lubrication, FullKernelIsJeffreyOnishiMatrix)
 TEST(Lubrication, SlidingAndRotationTermsAreTheirClosedForms)
 {
   std::mt19937 g(3);
-  for (double b : BETAS)
-    for (double xi : XIS) {
-      const double a1 = 2e-6, a2 = b * a1, L = std::log(1 / xi);
-      V3 d, U[2], W[2];
-      random_state(g, a1, d, U, W);
-      const double q = 2 + b + 2 * b * b;
-      const double ct = 6 * PI * ETA * a1 * 4 * b * q / (15 * std::pow(1 + b, 3)) * L;
-      const double al1 = a1 * (4 + b) * (1 + b) / (2 * q);
-      const double al2 = a1 * b * (1 + b) * (1 + 4 * b) / (2 * q);
-      const double kr = 6 * PI * ETA * std::pow(a1, 3) * b * b * b / ((1 + b) * q) * L;
-      V3 du = tang(U[0] - U[1], d) + al1 * cross(W[0], d) + al2 * cross(W[1], d);
-      Kernel kt = kernel(true, false, a1, a2, xi, d, U, W);
-      Kernel kn = kernel(false, false, a1, a2, xi, d, U, W);
-      V3 Fs = -ct * du;
-      expect_close(kt.F[0] - kn.F[0], Fs, norm(Fs), "sliding force");
-      V3 T1 = al1 * cross(d, Fs), T2 = al2 * cross(d, Fs);
-      expect_close(kt.T[0], T1, norm(T1), "sliding torque i");
-      expect_close(kt.T[1], T2, norm(T2), "sliding torque j");
-      Kernel kr_ = kernel(false, true, a1, a2, xi, d, U, W);
-      V3 Tr = -kr * tang(W[0] - W[1], d);
-      expect_close(kr_.T[0], Tr, norm(Tr), "rotation torque i");
-      expect_close(kr_.T[1], -1.0 * Tr, norm(Tr), "rotation torque j");
-      if (b == 1.0) EXPECT_NEAR(ct / (6 * PI * ETA * a1 * L), 1.0 / 6, 1e-15);
-    }
+  for_each_case(g, XIS, 1, [](const Case &c) {
+    const double b = c.beta, xi = c.xi, a1 = c.a1, a2 = c.a2, L = std::log(1 / xi);
+    const V3 d = c.d, *U = c.U, *W = c.W;
+    const double q = 2 + b + 2 * b * b;
+    const double ct = 6 * PI * ETA * a1 * 4 * b * q / (15 * std::pow(1 + b, 3)) * L;
+    const double al1 = a1 * (4 + b) * (1 + b) / (2 * q);
+    const double al2 = a1 * b * (1 + b) * (1 + 4 * b) / (2 * q);
+    const double kr = 6 * PI * ETA * std::pow(a1, 3) * b * b * b / ((1 + b) * q) * L;
+    V3 du = tang(U[0] - U[1], d) + al1 * cross(W[0], d) + al2 * cross(W[1], d);
+    Kernel kt = kernel(true, false, a1, a2, xi, d, U, W);
+    Kernel kn = kernel(false, false, a1, a2, xi, d, U, W);
+    V3 Fs = -ct * du;
+    expect_close(kt.F[0] - kn.F[0], Fs, norm(Fs), "sliding force");
+    V3 T1 = al1 * cross(d, Fs), T2 = al2 * cross(d, Fs);
+    expect_close(kt.T[0], T1, norm(T1), "sliding torque i");
+    expect_close(kt.T[1], T2, norm(T2), "sliding torque j");
+    Kernel kr_ = kernel(false, true, a1, a2, xi, d, U, W);
+    V3 Tr = -kr * tang(W[0] - W[1], d);
+    expect_close(kr_.T[0], Tr, norm(Tr), "rotation torque i");
+    expect_close(kr_.T[1], -1.0 * Tr, norm(Tr), "rotation torque j");
+    if (b == 1.0) EXPECT_NEAR(ct / (6 * PI * ETA * a1 * L), 1.0 / 6, 1e-15);
+  });
 }
 
 // Rigid-body motion of the pair (U = V + Omega x x, W = Omega) feels no lubrication.
@@ -233,25 +245,22 @@ TEST(Lubrication, RigidMotionIsForceFree)
 TEST(Lubrication, DissipationIsNonNegative)
 {
   std::mt19937 g(5);
-  for (double b : BETAS)
-    for (double xi : XIS)
-      for (int rep = 0; rep < 20; ++rep) {
-        const double a1 = 2e-6, a2 = b * a1;
-        V3 d, U[2], W[2];
-        random_state(g, a1, d, U, W);
-        Kernel k = kernel(true, true, a1, a2, xi, d, U, W);
-        double P = 0;
-        for (int p = 0; p < 2; ++p) P -= dot(k.F[p], U[p]) + dot(k.T[p], W[p]);
-        EXPECT_GE(P, 0.0);
-        MR::LubricationSettings s = {ETA, 0.5, 1e-3, true, true};
-        MR::LubricationCoeffs c;
-        MR::lubrication_coeffs(s, a1, a2, xi, c);
-        const double un = dot(U[1] - U[0], d);
-        V3 du = tang(U[0] - U[1], d) + c.alpha_i * cross(W[0], d) + c.alpha_j * cross(W[1], d);
-        V3 dw = tang(W[0] - W[1], d);
-        const double ref = c.cn * un * un + c.ct * dot(du, du) + c.kr * dot(dw, dw);
-        EXPECT_NEAR(P, ref, 1e-12 * ref);
-      }
+  for_each_case(g, XIS, 20, [](const Case &q) {
+    const double a1 = q.a1, a2 = q.a2, xi = q.xi;
+    const V3 d = q.d, *U = q.U, *W = q.W;
+    Kernel k = kernel(true, true, a1, a2, xi, d, U, W);
+    double P = 0;
+    for (int p = 0; p < 2; ++p) P -= dot(k.F[p], U[p]) + dot(k.T[p], W[p]);
+    EXPECT_GE(P, 0.0);
+    MR::LubricationSettings s = {ETA, 0.5, 1e-3, true, true};
+    MR::LubricationCoeffs c;
+    MR::lubrication_coeffs(s, a1, a2, xi, c);
+    const double un = dot(U[1] - U[0], d);
+    V3 du = tang(U[0] - U[1], d) + c.alpha_i * cross(W[0], d) + c.alpha_j * cross(W[1], d);
+    V3 dw = tang(W[0] - W[1], d);
+    const double ref = c.cn * un * un + c.ct * dot(du, du) + c.kr * dot(dw, dw);
+    EXPECT_NEAR(P, ref, 1e-12 * ref);
+  });
 }
 
 // The pair style acts only for xi < g_max; below g_min (and in contact, xi <= 0) the
@@ -293,38 +302,38 @@ TEST(Lubrication, PairLoopKernelIsJeffreyOnishiAtTheCentresGap)
   const MR::LubricationSettings s = {ETA, 0.5, 1e-3, true, true};
   typedef MR::LubricationKernel K;
   const int NB = MR::engine::NB;
-  for (double beta : BETAS)
-    for (double xi : {0.0005, 0.002, 0.01, 0.1, 0.4, 0.5, 0.6}) {
-      const double a1 = 2e-6, a2 = beta * a1;
-      V3 d, U[2], W[2], F[2], T[2];
-      random_state(g, a1, d, U, W);
-      const double r = (a1 + a2) * (1 + xi / 2);
-      MR::LubricationPrefactors p;
-      MR::lubrication_prefactors(s, a1, a2, p);
-      double c[K::NCONST], b[K::NFIELD * NB];
-      K::set_consts(c, 1, p, a1, a2, s.g_max);
-      for (int q = 0; q < 3; ++q) {
-        b[(K::D0 + q) * NB] = -r * d[q];  // x_i - x_j, d from i to j
-        b[(K::DV0 + q) * NB] = U[1][q] - U[0][q];
-        b[(K::WI0 + q) * NB] = W[0][q], b[(K::WJ0 + q) * NB] = W[1][q];
-      }
-      const K kern = {s.g_min};
-      kern.pair(c, 1, b);
-      V3 Fk, Ti, Tj;
-      for (int q = 0; q < 3; ++q)
-        Fk[q] = b[(K::F0 + q) * NB], Ti[q] = b[(K::TI0 + q) * NB], Tj[q] = b[(K::TJ0 + q) * NB];
-      const double xg = MR::reduced_gap(r, a1, a2);
-      EXPECT_NEAR(xg, xi, 1e-12);
-      if (xi >= s.g_max) {  // at the reach (rounding either side) and beyond: nothing
-        if (xi > s.g_max) EXPECT_EQ(norm(Fk) + norm(Ti) + norm(Tj), 0.0);
-        continue;
-      }
-      jo_reference(Flags{true, true, true}, a1, a2, std::max(xg, s.g_min), d, U, W, F, T);
-      // (1e-10: the gap from the centres carries the rounding of r - a_i - a_j, ~1e-16 r / h)
-      EXPECT_LE(norm(Fk - F[0]), 1e-10 * norm(F[0])) << beta << " " << xi;
-      EXPECT_LE(norm(Ti - T[0]), 1e-10 * norm(T[0])) << beta << " " << xi;
-      EXPECT_LE(norm(Tj - T[1]), 1e-10 * norm(T[1])) << beta << " " << xi;
+  const double xis[] = {0.0005, 0.002, 0.01, 0.1, 0.4, 0.5, 0.6};
+  for_each_case(g, xis, 1, [&s](const Case &cs) {
+    const double beta = cs.beta, xi = cs.xi, a1 = cs.a1, a2 = cs.a2;
+    const V3 d = cs.d, *U = cs.U, *W = cs.W;
+    V3 F[2], T[2];
+    const double r = (a1 + a2) * (1 + xi / 2);
+    MR::LubricationPrefactors p;
+    MR::lubrication_prefactors(s, a1, a2, p);
+    double c[K::NCONST], b[K::NFIELD * NB];
+    K::set_consts(c, 1, p, a1, a2, s.g_max);
+    for (int q = 0; q < 3; ++q) {
+      b[(K::D0 + q) * NB] = -r * d[q];  // x_i - x_j, d from i to j
+      b[(K::DV0 + q) * NB] = U[1][q] - U[0][q];
+      b[(K::WI0 + q) * NB] = W[0][q], b[(K::WJ0 + q) * NB] = W[1][q];
     }
+    const K kern = {s.g_min};
+    kern.pair(c, 1, b);
+    V3 Fk, Ti, Tj;
+    for (int q = 0; q < 3; ++q)
+      Fk[q] = b[(K::F0 + q) * NB], Ti[q] = b[(K::TI0 + q) * NB], Tj[q] = b[(K::TJ0 + q) * NB];
+    const double xg = MR::reduced_gap(r, a1, a2);
+    EXPECT_NEAR(xg, xi, 1e-12);
+    if (xi >= s.g_max) {  // at the reach (rounding either side) and beyond: nothing
+      if (xi > s.g_max) EXPECT_EQ(norm(Fk) + norm(Ti) + norm(Tj), 0.0);
+      return;
+    }
+    jo_reference(Flags{true, true, true}, a1, a2, std::max(xg, s.g_min), d, U, W, F, T);
+    // (1e-10: the gap from the centres carries the rounding of r - a_i - a_j, ~1e-16 r / h)
+    EXPECT_LE(norm(Fk - F[0]), 1e-10 * norm(F[0])) << beta << " " << xi;
+    EXPECT_LE(norm(Ti - T[0]), 1e-10 * norm(T[0])) << beta << " " << xi;
+    EXPECT_LE(norm(Tj - T[1]), 1e-10 * norm(T[1])) << beta << " " << xi;
+  });
   // the reach is the centre distance of reduced gap g_max
   for (double beta : BETAS)
     EXPECT_NEAR(MR::reduced_gap(MR::lubrication_reach(2e-6, 2e-6 * beta, 0.3), 2e-6, 2e-6 * beta),
