@@ -145,6 +145,20 @@ void expect_close(const V3 &got, const V3 &ref, double scale, const char *what)
                                              << ref[1] << ", " << ref[2] << ")";
 }
 
+// The kernel (tangential, rotation) against JO's terms fl at the state q: forces and
+// torques of both spheres to 1e-12 (a term JO gives none of must be exactly 0)
+Kernel expect_jo(const Flags &fl, bool tangential, bool rotation, const Case &q)
+{
+  V3 F[2], T[2];
+  jo_reference(fl, q.a1, q.a2, q.xi, q.d, q.U, q.W, F, T);
+  Kernel k = kernel(tangential, rotation, q.a1, q.a2, q.xi, q.d, q.U, q.W);
+  for (int p = 0; p < 2; ++p) {
+    expect_close(k.F[p], F[p], norm(F[p]), "force");
+    expect_close(k.T[p], T[p], norm(T[p]), "torque");
+  }
+  return k;
+}
+
 }  // namespace
 
 // Normal squeeze alone: F_1 = -6 pi eta a1 X11A ((U1 - U2).d) d, F_2 = -F_1.
@@ -152,13 +166,7 @@ TEST(Lubrication, NormalTermIsJeffreyOnishiXA)
 {
   std::mt19937 g(1);
   for_each_case(g, XIS, 1, [](const Case &q) {
-    V3 F[2], T[2];
-    jo_reference(Flags{true, false, false}, q.a1, q.a2, q.xi, q.d, q.U, q.W, F, T);
-    Kernel k = kernel(false, false, q.a1, q.a2, q.xi, q.d, q.U, q.W);
-    for (int p = 0; p < 2; ++p) {
-      expect_close(k.F[p], F[p], norm(F[p]), "normal force");
-      EXPECT_EQ(norm(k.T[p]), 0.0);
-    }
+    Kernel k = expect_jo(Flags{true, false, false}, false, false, q);  // torques exactly 0
     // the closed form for equal spheres: 1/(4 xi) + 9/40 ln(1/xi)
     if (q.beta == 1.0) {
       const double c = 6 * PI * ETA * q.a1 * (0.25 / q.xi + 9.0 / 40 * std::log(1 / q.xi));
@@ -173,13 +181,7 @@ TEST(Lubrication, FullKernelIsJeffreyOnishiMatrix)
 {
   std::mt19937 g(2);
   for_each_case(g, XIS, 3, [](const Case &q) {
-    V3 F[2], T[2];
-    jo_reference(Flags{true, true, true}, q.a1, q.a2, q.xi, q.d, q.U, q.W, F, T);
-    Kernel k = kernel(true, true, q.a1, q.a2, q.xi, q.d, q.U, q.W);
-    for (int p = 0; p < 2; ++p) {
-      expect_close(k.F[p], F[p], norm(F[p]), "force");
-      expect_close(k.T[p], T[p], norm(T[p]), "torque");
-    }
+    expect_jo(Flags{true, true, true}, true, true, q);
     // tangential part of the force against JO's YA + YB alone
     V3 Ft[2], Tt[2];
     jo_reference(Flags{false, true, false}, q.a1, q.a2, q.xi, q.d, q.U, q.W, Ft, Tt);
