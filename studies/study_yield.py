@@ -93,9 +93,19 @@ def case(E=E_CHEAP, cell="25", gdot=RATE, phi=PHI, field=H, near=False):
     return name, gdot, v
 
 
+def fail(msg):
+    """The one-line error of a bad argument, exit code 2."""
+    print(f"study_yield.py: error: {msg}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def plan(sets, phis=None):
     """{set: [(name, gdot, vars)]}; each set's first case is its reference; phis: only these
     volume fractions in the curves' sets."""
+    bad = [q for q in phis or () if not any(abs(p - q) < 1e-9 for p in PHIS)]
+    if bad:
+        fail(f"--phis {' '.join(f'{q:g}' for q in bad)}: not a volume fraction of the study "
+             f"({', '.join(f'{p:g}' for p in PHIS)})")
     order = [p for p in CURVE_ORDER if phis is None or any(abs(p - q) < 1e-9 for q in phis)]
     out = {}
     for s in sets:
@@ -123,8 +133,8 @@ def plan(sets, phis=None):
             out[s] = [case(gdot=g, phi=p, field=f, near=True) for g in CURVE_RATES
                       for p in order for f in FULL_FIELDS]
         else:
-            raise SystemExit(f"study_yield.py: unknown set {s!r} "
-                             "(bias, cell, rates, mechanisms, curves, full, full_friction)")
+            fail(f"--sets {s}: unknown set (bias, cell, rates, mechanisms, curves, full, "
+                 "full_friction)")
     return out
 
 
