@@ -275,3 +275,28 @@ TEST(NearField, MutualPairThreeDomainIsNotTabulable)
 }
 
 }  // namespace
+
+// pair mr/dipole's "did not converge" errors of near_field table in mode local (a defect if
+// ever met): the per-pair Newton converges over the whole domain the pair calls it on -- gaps
+// from the table's smallest (1e-3 R, contacts clamped there) to beyond near_range, fields from
+// 1e-6 to 10 Ms at any angle -- from any warm start in (0, 2|H|) and without one.
+TEST(NearField, MutualPairConvergesOverItsWholeDomain)
+{
+  const MR::MagnetizationCurve td = MR::MagnetizationCurve::three_domain();
+  const double R = 2e-6, Ms = td.td.Ms;
+  int calls = 0;
+  for (double g : {1e-3, 1e-2, 0.1, 0.5, 1.0, 2.0, 4.0})
+    for (double x = 1e-6; x <= 10.0; x *= 3.1)
+      for (double deg : {0.0, 10.0, 45.0, 80.0, 90.0})
+        for (double start : {0.0, 1e-9, 0.5, 1.0, 1.999}) {
+          const double H = x * Ms, al = deg * MR::PI / 180.0;
+          MR::PairCoefficients c;
+          ASSERT_TRUE(MR::mutual_pair_coefficients(td, R, (2.0 + g) * R, H * std::cos(al),
+                                                   H * std::sin(al), &c, start * 2.0 * H))
+              << g << " " << x << " " << deg << " " << start;
+          ASSERT_TRUE(std::isfinite(c.Fa) && std::isfinite(c.Ft) && std::isfinite(c.X));
+          EXPECT_LT(c.Fa, 0.0);  // attraction along the line of centres, at any field
+          ++calls;
+        }
+  EXPECT_EQ(calls, 7 * 15 * 5 * 5);
+}
