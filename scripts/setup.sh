@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 
 APT_PACKAGES="liggghts libliggghts-dev libopenmpi-dev openmpi-bin cmake g++ make
   libgtest-dev python3 python3-venv python3-pip python3-numpy python3-scipy
-  python3-matplotlib python3-pytest python3-vtk9 chromium"
+  python3-matplotlib python3-pytest python3-pytest-xdist python3-vtk9 chromium"
 
 missing=""
 for p in $APT_PACKAGES; do
