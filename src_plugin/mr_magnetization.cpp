@@ -12,6 +12,13 @@ ThreeDomainCurve::ThreeDomainCurve()
   set_limits();
 }
 
+void ThreeDomainCurve::scale_to(double Ms_new)
+{
+  const double k = Ms_new / Ms;
+  Ms = Ms_new, a2 /= k, b0 *= k, b2 /= k, b3 /= k * k, cm1 *= k * k;
+  set_limits();
+}
+
 void ThreeDomainCurve::set_limits()
 {
   const double M1 = 0.1 * Ms;
@@ -44,10 +51,11 @@ double ThreeDomainCurve::dMdH(double H) const
   return -cm1 / (H * H);
 }
 
-MagnetizationCurve MagnetizationCurve::three_domain()
+MagnetizationCurve MagnetizationCurve::three_domain(double Ms)
 {
   MagnetizationCurve c;
   c.kind = CURVE_THREE_DOMAIN;
+  if (Ms > 0.0) c.Ms = Ms, c.td.scale_to(Ms);  // Ms 0: the paper's (1.273e6 A/m)
   return c;
 }
 

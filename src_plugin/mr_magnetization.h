@@ -19,6 +19,9 @@ struct ThreeDomainCurve {
   double H2;  // Ms + cm1 / H = 0.95 Ms
 
   ThreeDomainCurve();  // the paper's carbonyl-iron constants
+  // the curve scaled to the saturation Ms_new: M(H) = s f(H / s), s = Ms_new / Ms (the same
+  // initial slope, and the same M/Ms against H/Ms: a near-field table holds for every s)
+  void scale_to(double Ms_new);
   void set_limits();
   double M(double H) const;
   double dMdH(double H) const;
@@ -35,7 +38,7 @@ struct MagnetizationCurve {
   std::shared_ptr<const CurveTable> table;  // CURVE_TABLE (shared by the copies)
 
   MagnetizationCurve() : kind(CURVE_THREE_DOMAIN), chi(0.0), Ms(0.0) {}
-  static MagnetizationCurve three_domain();
+  static MagnetizationCurve three_domain(double Ms = 0.0);  // Ms > 0: scaled to it
   static MagnetizationCurve linear(double chi);
   static MagnetizationCurve saturated(double Ms);
   static MagnetizationCurve tabulated(const CurveTable &t);

@@ -65,12 +65,20 @@ bool read_shared_text(LAMMPS *lmp, const char *path, std::string &text)
   return true;
 }
 
-// model three_domain | linear CHI | saturated MS | table FILE; returns the words taken
+// model three_domain [Ms MS] | linear CHI | saturated MS | table FILE; returns the words taken
 int MagnetizeSettings::parse_model(LAMMPS *lmp, const char *style, int narg, char **arg,
                                    int iarg)
 {
   const char *m = value_of(lmp, style, narg, arg, iarg);
   if (strcmp(m, "three_domain") == 0) {
+    if (iarg + 2 < narg && strcmp(arg[iarg + 2], "Ms") == 0) {
+      const double Ms = parse_number(lmp, style, "model three_domain Ms",
+                                     value_of(lmp, style, narg, arg, iarg + 2));
+      if (!(Ms > 0.0))
+        MR_FAIL(lmp, "%s: model three_domain Ms needs Ms > 0 (A/m), got %g", style, Ms);
+      curve = MagnetizationCurve::three_domain(Ms);
+      return 4;
+    }
     curve = MagnetizationCurve::three_domain();
     return 2;
   }
@@ -321,6 +329,7 @@ bool MagnetizeSettings::from_record(const Record &r)
   faces.mu_w = r.get("pf_mu_w", faces.mu_w);
   curve.chi = r.get("chi", curve.chi);
   curve.Ms = r.get("Ms", curve.Ms);
+  if (curve.kind == CURVE_THREE_DOMAIN) curve = MagnetizationCurve::three_domain(curve.Ms);
   mode = (int)r.get("mode", mode) ? MODE_LOCAL : MODE_EXTERNAL;
   demag = r.get("demag", demag) != 0.0;
   solver = (int)r.get("solver", solver);

@@ -31,6 +31,10 @@ class NearFieldFETable {
   // with angles 0, 45 and 90.
   bool read(const char *path, std::string *err);
   double Ms() const { return Ms_; }
+  // the table of a curve f at Ms read as that of s f(H / s) at s Ms: forces in units of
+  // mu0 Ms^2 R^2 against H0/Ms are the same for the whole family (magnetostatics has no
+  // scale of its own)
+  void rescale_Ms(double Ms) { Ms_ = Ms; }
   const std::string &curve() const { return curve_; }  // the text of '# curve'
   double min_gap() const { return gap_.front(); }      // over R
   double max_gap() const { return gap_.back(); }

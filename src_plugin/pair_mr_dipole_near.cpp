@@ -151,7 +151,8 @@ void PairMRDipole::init_near_table()
     const FixMRMagnetize *fx = fix_magnetize_[k];
     const MR::MagnetizeSettings &s = fx->settings(), &s0 = fix_magnetize_[0]->settings();
     if (s.mode != s0.mode || s.curve.kind != s0.curve.kind ||
-        (s.curve.kind == MR::CURVE_LINEAR && s.curve.chi != s0.curve.chi))
+        (s.curve.kind == MR::CURVE_LINEAR && s.curve.chi != s0.curve.chi) ||
+        (s.curve.kind == MR::CURVE_THREE_DOMAIN && s.curve.td.Ms != s0.curve.td.Ms))
       MR_FAIL(lmp, "%s: near_field table needs one material and one mode in every fix "
               "mr/magnetize; fix %s has model %s chi %g mode %s, fix %s model %s chi %g mode %s",
               STYLE, fx->id, CURVE[s.curve.kind >= 0 && s.curve.kind < 3 ? s.curve.kind : 0],
@@ -164,9 +165,10 @@ void PairMRDipole::init_near_table()
     // the '# curve' line of mrpost.near_field_table: "three_domain (...)", "linear chi CHI (...)"
     char lin[64];
     snprintf(lin, sizeof(lin), "linear chi %g ", s.curve.chi);
+    // the paper's curve at any Ms (model three_domain Ms): the same table in its units
     const bool td = s.curve.kind == MR::CURVE_THREE_DOMAIN &&
-                    (curve + " ").compare(0, 13, "three_domain ") == 0 &&
-                    std::fabs(s.curve.td.Ms / near_fe_.Ms() - 1.0) < 1e-9;
+                    (curve + " ").compare(0, 13, "three_domain ") == 0;
+    if (td) near_fe_.rescale_Ms(s.curve.td.Ms);
     const bool linear = s.curve.kind == MR::CURVE_LINEAR &&
                         (curve + " ").compare(0, strlen(lin), lin) == 0;
     if (!td && !linear)

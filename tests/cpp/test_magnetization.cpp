@@ -329,3 +329,29 @@ TEST(Demag, ZeroField)
 }
 
 }  // namespace
+
+// model three_domain Ms: the paper's curve scaled, M_s(H) = s M(H / s) and dM_s/dH(H) =
+// M'(H / s), across all three domains and at the scaled domain limits (continuous there)
+TEST(ThreeDomain, ScaledToMsIsTheSameShape)
+{
+  const MR::MagnetizationCurve p = MR::MagnetizationCurve::three_domain();
+  const double s = 1.71e6 / p.td.Ms;
+  const MR::MagnetizationCurve q = MR::MagnetizationCurve::three_domain(1.71e6);
+  EXPECT_EQ(q.td.Ms, 1.71e6);
+  EXPECT_NEAR(q.td.H1, s * p.td.H1, 1e-12 * s * p.td.H1);
+  EXPECT_NEAR(q.td.H2, s * p.td.H2, 1e-12 * s * p.td.H2);
+  for (double H = 1e-3; H < 1e8; H *= 1.37) {
+    EXPECT_NEAR(q.M(H), s * p.M(H / s), 1e-12 * s * p.M(H / s)) << H;
+    EXPECT_NEAR(q.dMdH(H), p.dMdH(H / s), 1e-10 * std::fabs(p.dMdH(H / s)) + 1e-12) << H;
+  }
+  // at the limits the scaled curve steps by s times the paper's own steps (at H2 the paper's
+  // cubic ends 4e-4 Ms below 0.95 Ms)
+  for (int k = 0; k < 2; ++k) {
+    const double Hp = k ? p.td.H2 : p.td.H1, Hq = k ? q.td.H2 : q.td.H1;
+    const double jp = p.M(Hp * (1 + 1e-9)) - p.M(Hp * (1 - 1e-9));
+    const double jq = q.M(Hq * (1 + 1e-9)) - q.M(Hq * (1 - 1e-9));
+    EXPECT_NEAR(jq, s * jp, 1e-6 * q.td.Ms) << k;
+    EXPECT_LT(std::fabs(jq), 1e-3 * q.td.Ms) << k;
+  }
+  EXPECT_EQ(MR::MagnetizationCurve::three_domain(0.0).td.Ms, p.td.Ms);  // 0: the paper's
+}
