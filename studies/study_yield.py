@@ -31,6 +31,9 @@ transient: mrpost.yield_stress.steady_point). Sets:
          near-field fluid leaves the non-magnetic wall spheres (the wall stress falls to 0 by a
          strain of 1: doc/study_yield.md)
   full_friction  the full model at phi 0.32, 80 kA/m, 7011 1/s with contact friction 0.3
+  full_ms  the full model at phi 0.32, 300 and 80 kA/m, 7011 1/s, with the particles' curve
+         scaled to iron's saturation 2.15 T (model three_domain Ms 1.71e6) against the paper's
+         1.6 T, each beside its paper-curve point
 
 `table` prints per case the steady upper-wall stress per seed with its strain and status, the
 seed mean, and per set the comparisons (bias and cell against their reference, tau_y of the
@@ -66,6 +69,8 @@ CURVE_RATES = (RATE, 2 * RATE)
 CURVE_ORDER = (0.32, 0.22, 0.40)  # the reference phi first: a stopped study has its curve
 FULL_FIELDS = (80e3, 10e3, 300e3, 40e3, 150e3, 20e3)  # the span first
 PHYSICAL = dict(magnet="physical", ybound="periodic")
+MS_MODEL = "three_domain Ms 1.71e6"   # iron's 2.15 T (doc/fix_mr_magnetize.md) for the paper's 1.6
+MS_FIELDS = (300e3, 80e3)
 
 
 def dt_of(E):
@@ -129,12 +134,17 @@ def plan(sets, phis=None):
         elif s == "full_friction":   # the full model at the reference point, friction 0.3
             ref = case(near=True)
             out[s] = [ref, (ref[0] + "_mu0.3", ref[1], dict(ref[2], friction="0.3"))]
+        elif s == "full_ms":  # the full model with iron's saturation, each beside the paper's
+            out[s] = []
+            for f in MS_FIELDS:
+                ref = case(field=f, near=True)
+                out[s] += [ref, (ref[0] + "_ms", ref[1], dict(ref[2], model=MS_MODEL))]
         elif s == "full":     # the full model: the reference phi's fields first, one rate
             out[s] = [case(gdot=g, phi=p, field=f, near=True) for g in CURVE_RATES
                       for p in order for f in FULL_FIELDS]
         else:
             fail(f"--sets {s}: unknown set (bias, cell, rates, mechanisms, curves, full, "
-                 "full_friction)")
+                 "full_friction, full_ms)")
     return out
 
 
@@ -211,8 +221,10 @@ def table(a):
             print(f"| {name} | {v['every']} | " + " | ".join(cells)
                   + f" | {mean:.0f} ± {sem:.0f} | {walls} |")
         ref = cases[0][0]
-        if s in ("bias", "cell", "mechanisms", "full_friction"):
-            for name, _, _ in cases[1:]:
+        if s in ("bias", "cell", "mechanisms", "full_friction", "full_ms"):
+            pairs = ([(cases[k][0], cases[k + 1][0]) for k in range(0, len(cases), 2)]
+                     if s == "full_ms" else [(ref, n) for n, _, _ in cases[1:]])
+            for ref, name in pairs:
                 m, e = means[name][:2]
                 m0, e0 = means[ref][:2]
                 print(f"\n{name} against {ref}: {100 * (m / m0 - 1):+.1f} ± "
