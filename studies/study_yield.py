@@ -31,7 +31,7 @@ transient: mrpost.yield_stress.steady_point). Sets:
          near-field fluid leaves the non-magnetic wall spheres (the wall stress falls to 0 by a
          strain of 1: doc/study_yield.md)
   full_friction  the full model at phi 0.32, 80 kA/m, 7011 1/s with contact friction 0.3
-  full_ms  the full model at phi 0.32, 300 and 80 kA/m, 7011 1/s, with the particles' curve
+  full_ms  the full model at phi 0.32, the six fields (300 and 80 kA/m first), 7011 1/s, with the particles' curve
          scaled to iron's saturation 2.15 T (model three_domain Ms 1.71e6) against the paper's
          1.6 T, each beside its paper-curve point
 
@@ -70,7 +70,7 @@ CURVE_ORDER = (0.32, 0.22, 0.40)  # the reference phi first: a stopped study has
 FULL_FIELDS = (80e3, 10e3, 300e3, 40e3, 150e3, 20e3)  # the span first
 PHYSICAL = dict(magnet="physical", ybound="periodic")
 MS_MODEL = "three_domain Ms 1.71e6"   # iron's 2.15 T (doc/fix_mr_magnetize.md) for the paper's 1.6
-MS_FIELDS = (300e3, 80e3)
+MS_FIELDS = (300e3, 80e3, 10e3, 40e3, 150e3, 20e3)  # the span first
 
 
 def dt_of(E):
