@@ -100,9 +100,9 @@ if(MR_BUILD_TESTS)
   add_executable(mr_lubrication_tests tests/cpp/test_lubrication.cpp)
   target_link_libraries(mr_lubrication_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   add_test(NAME mr_lubrication_tests COMMAND mr_lubrication_tests)
-  # the pair engine (mr_pair_engine.h) with the lubrication kernel: built with the pair's
+  # the pair engine (mr_pair_engine.h) with the lubrication and the dipole kernels: built with the pairs'
   # options, so that its loops are the ones the pair runs
-  add_executable(mr_pair_engine_tests tests/cpp/test_pair_engine.cpp)
+  add_executable(mr_pair_engine_tests tests/cpp/test_pair_engine.cpp tests/cpp/test_dipole_engine.cpp)
   target_link_libraries(mr_pair_engine_tests PRIVATE mr_kernels GTest::gtest GTest::gtest_main)
   target_compile_options(mr_pair_engine_tests PRIVATE -fno-math-errno)
   add_test(NAME mr_pair_engine_tests COMMAND mr_pair_engine_tests)

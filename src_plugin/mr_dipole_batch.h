@@ -1,51 +1,66 @@
 /* liggghts-mr physics kernel: pair mr/dipole's inner loop. One atom's partners are
-   gathered into columns (structure of arrays) and run through the dipole kernels of
-   mr_dipole.h in loops the compiler vectorizes. No LIGGGHTS: atoms come packed, 4
-   doubles each (x y z R, and m_x m_y m_z flag), as the pair and its halo pack them.
-   Header-only so that it is compiled with the pair's options (-fno-math-errno, native). */
+   gathered into a block of the pair engine (mr_pair_engine.h: fields of NB pairs, structure
+   of arrays) and run through the engine's block loop (lanes, padding, SIMD clones) with the
+   kernels MR::DipoleKernel / MR::DipoleAlignedKernel (the formulas of mr_dipole.h). No
+   LIGGGHTS: atoms come packed, 4 doubles each (x y z R, and m_x m_y m_z flag), as the pair
+   and its halo pack them. Why the gather and the accumulation are the pair's own and not
+   the engine's: doc/architecture.md, "One pair engine". */
 
 #ifndef MR_DIPOLE_BATCH_H
 #define MR_DIPOLE_BATCH_H
 
+#include <cfloat>
 #include <vector>
 
 #include "mr_dipole.h"
+#include "mr_pair_engine.h"
 
 namespace MR {
 
-// The kernels over one atom's gathered partners (restrict: the columns do not alias,
-// so the loops vectorize; noinline: inlined into the caller, GCC loses that).
-__attribute__((noinline)) inline void aligned_block(
-    int n, const double *__restrict__ dx, const double *__restrict__ dy,
-    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ muj,
-    double kmi, const double *h, double *__restrict__ Fx, double *__restrict__ Fy,
-    double *__restrict__ Fz, double *__restrict__ Ax, double *__restrict__ Ay,
-    double *__restrict__ Az, double *__restrict__ U)
-{
-  const double hx = h[0], hy = h[1], hz = h[2];
-  for (int k = 0; k < n; ++k) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    dipole_pair_aligned(dx[k], dy[k], dz[k], rsq, sig[k], kmi * muj[k], hx, hy, hz, Fx[k], Fy[k],
-                        Fz[k], Ax[k], Ay[k], Az[k], U[k]);
+// The kernels of the pair engine's blocks (mr_pair_engine.h): one pair of the gathered
+// partners of atom i, whose data are the block's constants (uniform: one atom per call). No
+// FMA contraction: every clone gives the bits of the scalar formulas of mr_dipole.h. A
+// dummy lane (x_i - x_j = 0, R_i + R_j > 0) gives finite values: rsq + DBL_MIN, which is rsq
+// to the bit for every r > 1e-146 (DBL_MIN is below half an ulp of rsq; a guard by max or
+// ?: here keeps GCC from vectorizing the AVX2 and baseline clones).
+struct DipoleFields {
+  static const bool FMA = false;
+  enum { DX, DY, DZ, SIG, MX, MY, MZ, FX, FY, FZ, TIX, TIY, TIZ, TJX, TJY, TJZ, U, NFIELD };
+  enum { DEL = DX, FORCE = FX, TI = TIX, TJ = TJX };
+  static inline __attribute__((always_inline)) double rsq_of(const double *b)
+  {
+    const int NB = engine::NB;
+    const double r2 = b[DX * NB] * b[DX * NB] + b[DY * NB] * b[DY * NB] + b[DZ * NB] * b[DZ * NB];
+    return r2 + DBL_MIN;
   }
-}
+};
 
-__attribute__((noinline)) inline void general_block(
-    int n, const double *__restrict__ dx, const double *__restrict__ dy,
-    const double *__restrict__ dz, const double *__restrict__ sig, const double *__restrict__ mjx,
-    const double *__restrict__ mjy, const double *__restrict__ mjz, const double *mi,
-    double *__restrict__ Fx, double *__restrict__ Fy, double *__restrict__ Fz,
-    double *__restrict__ Tix, double *__restrict__ Tiy, double *__restrict__ Tiz,
-    double *__restrict__ Tjx, double *__restrict__ Tjy, double *__restrict__ Tjz,
-    double *__restrict__ U)
-{
-  const double mx = mi[0], my = mi[1], mz = mi[2];
-  for (int k = 0; k < n; ++k) {
-    const double rsq = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    dipole_pair_general(dx[k], dy[k], dz[k], rsq, sig[k], mx, my, mz, mjx[k], mjy[k], mjz[k],
-                        Fx[k], Fy[k], Fz[k], Tix[k], Tiy[k], Tiz[k], Tjx[k], Tjy[k], Tjz[k], U[k]);
+// General moments: constants m_i; fields x_i - x_j, R_i + R_j, m_j; out F, T_i, T_j, U
+// (dipole_pair_general).
+struct DipoleKernel : DipoleFields {
+  enum { NCONST = 3 };
+  inline __attribute__((always_inline)) void pair(const double *c, int cs, double *b) const
+  {
+    const int NB = engine::NB;
+    dipole_pair_general(b[DX * NB], b[DY * NB], b[DZ * NB], rsq_of(b), b[SIG * NB], c[0],
+                        c[cs], c[2 * cs], b[MX * NB], b[MY * NB], b[MZ * NB], b[FX * NB],
+                        b[FY * NB], b[FZ * NB], b[TIX * NB], b[TIY * NB], b[TIZ * NB],
+                        b[TJX * NB], b[TJY * NB], b[TJZ * NB], b[U * NB]);
   }
-}
+};
+
+// Moments along one h: constants mu0/(4 pi) m_i.h and h; fields x_i - x_j, R_i + R_j, m_j.h
+// (in MX); out F, A (in TI; the torque of both is h x A), U (dipole_pair_aligned).
+struct DipoleAlignedKernel : DipoleFields {
+  enum { NCONST = 4 };
+  inline __attribute__((always_inline)) void pair(const double *c, int cs, double *b) const
+  {
+    const int NB = engine::NB;
+    dipole_pair_aligned(b[DX * NB], b[DY * NB], b[DZ * NB], rsq_of(b), b[SIG * NB],
+                        c[0] * b[MX * NB], c[cs], c[2 * cs], c[3 * cs], b[FX * NB], b[FY * NB],
+                        b[FZ * NB], b[TIX * NB], b[TIY * NB], b[TIZ * NB], b[U * NB]);
+  }
+};
 
 // One atom packed for the inner loop: xk = x y z R, mk = m and a flag (nonzero moment),
 // and with a common direction h of all moments the projection m.h (the aligned
@@ -69,24 +84,24 @@ inline void rotate_torques(const double *h, int nrows, double *acc)
   }
 }
 
+// One atom's partners, a block of the pair engine at a time (at most engine::NB candidates
+// of the list each): gathered with the cutoff test into the block's fields, the kernel over
+// them (engine::block_uniform), the results into the accumulators.
 class DipoleBatch {
  public:
-  // columns: gathered partner data, then the kernel's results
-  enum { DX, DY, DZ, SIG, MX, MY, MZ, FX, FY, FZ, TIX, TIY, TIZ, TJX, TJY, TJZ, U, NCOL };
-  DipoleBatch() : stride_(0) {}
-  void reserve(int maxn)
+  typedef DipoleFields C;  // the block's fields
+  static const int NB = engine::NB;
+  DipoleBatch() : cols_(C::NFIELD * NB, 0.0), rows_(NB, 0)
   {
-    stride_ = maxn + 8;
-    cols_.resize(NCOL * (size_t)stride_);
-    rows_.resize(stride_);
+    for (int k = 0; k < NB; ++k) cols_[C::SIG * NB + k] = 1.0;  // lanes never gathered: finite
   }
-  double *col(int c) { return &cols_[(size_t)c * stride_]; }
+  double *col(int c) { return &cols_[(size_t)c * NB]; }
   const int *rows() const { return &rows_[0]; }
 
-  // The partners j (jlist & mask) of atom i (xi4: x y z R) inside the cutoff
-  // cutf (R_i + R_j) with a nonzero moment, gathered into the columns with their
+  // The partners j (jlist & mask, jnum <= NB) of atom i (xi4: x y z R) inside the cutoff
+  // cutf (R_i + R_j) with a nonzero moment, gathered into the fields with their
   // accumulator rows (j, or row[j] if MAPPED). ALIGNED: all moments along one h,
-  // the column holds m_j.h (mh), and m_j.h = 0 means m_j = 0, adding exact zeros,
+  // the field MX holds m_j.h (mh), and m_j.h = 0 means m_j = 0, adding exact zeros,
   // so it needs no test. Branch-free: every candidate is written, the count advances
   // only for real ones; r2 > 0 drops coincident atoms. Returns the count.
   template <bool ALIGNED, bool MAPPED>
@@ -94,8 +109,8 @@ class DipoleBatch {
              const double *ms, const double *mh, const int *row, double cutf)
   {
     const double xi = xi4[0], yi = xi4[1], zi = xi4[2], ri = xi4[3];
-    double *dx = col(DX), *dy = col(DY), *dz = col(DZ), *sig = col(SIG);
-    double *m0 = col(MX), *m1 = col(MY), *m2 = col(MZ);
+    double *dx = col(C::DX), *dy = col(C::DY), *dz = col(C::DZ), *sig = col(C::SIG);
+    double *m0 = col(C::MX), *m1 = col(C::MY), *m2 = col(C::MZ);
     int *bj = &rows_[0];
     int n = 0;
     for (int jj = 0; jj < jnum; ++jj) {
@@ -119,29 +134,50 @@ class DipoleBatch {
     return n;
   }
 
-  // The kernel over the n gathered partners of an atom of moment mi (h: aligned, with
-  // mhi = m_i.h; the torque columns then hold A, T = h x A, and TJ* alias TI*).
-  void run(int n, const double *mi, double mhi, const double *h)
+  // The partners of atom i, at most NB candidates at a time: gather, then block(n) for each
+  // block with n > 0 partners in reach (which calls run and accumulate); i's sums go to its
+  // accumulator row acc_i after the last block (each partner's terms added in list order,
+  // as in one block).
+  template <bool ALIGNED, bool MAPPED, class BLOCK>
+  void for_blocks(const double *xi4, const int *jlist, int jnum, int mask, const double *xs,
+                  const double *ms, const double *mh, const int *row, double cutf,
+                  double *acc_i, const BLOCK &block)
   {
-    if (h)
-      aligned_block(n, col(DX), col(DY), col(DZ), col(SIG), col(MX), MU0_OVER_4PI * mhi, h,
-                    col(FX), col(FY), col(FZ), col(TIX), col(TIY), col(TIZ), col(U));
-    else
-      general_block(n, col(DX), col(DY), col(DZ), col(SIG), col(MX), col(MY), col(MZ), mi,
-                    col(FX), col(FY), col(FZ), col(TIX), col(TIY), col(TIZ), col(TJX), col(TJY),
-                    col(TJZ), col(U));
+    for (int c = 0; c < 6; ++c) ai_[c] = 0.0;
+    for (int j0 = 0; j0 < jnum; j0 += NB) {
+      const int n = gather<ALIGNED, MAPPED>(xi4, jlist + j0, jnum - j0 < NB ? jnum - j0 : NB,
+                                            mask, xs, ms, mh, row, cutf);
+      if (n) block(n);
+    }
+    flush(acc_i);
   }
 
-  // The n results into the accumulators (6 per row: force, torque): row i gets F and
-  // T_i, the partners' rows -F and T_j (aligned: T_j = T_i, both h x A).
-  void accumulate(int n, int i, bool aligned, double *acc)
+  // The kernel over the n gathered partners of an atom of moment mi (h: aligned, with
+  // mhi = m_i.h; the torque fields then hold A, T = h x A, and TJ* alias TI*), in lanes up
+  // to the next multiple of engine::LANES (the lanes past n hold earlier candidates and are
+  // not read).
+  void run(int n, const double *mi, double mhi, const double *h)
   {
-    const double *Fx = col(FX), *Fy = col(FY), *Fz = col(FZ);
-    const double *Tix = col(TIX), *Tiy = col(TIY), *Tiz = col(TIZ);
-    const double *Tjx = aligned ? Tix : col(TJX), *Tjy = aligned ? Tiy : col(TJY);
-    const double *Tjz = aligned ? Tiz : col(TJZ);
+    const int n8 = (n + engine::LANES - 1) & ~(engine::LANES - 1);
+    if (h) {
+      const double c[4] = {MU0_OVER_4PI * mhi, h[0], h[1], h[2]};
+      engine::block_uniform(DipoleAlignedKernel(), c, &cols_[0], n8, nullptr, nullptr);
+    } else {
+      engine::block_uniform(DipoleKernel(), mi, &cols_[0], n8, nullptr, nullptr);
+    }
+  }
+
+  // The n results into the accumulators (6 per row: force, torque): atom i's sums (for
+  // its row, for_blocks) get F and T_i, the partners' rows -F and T_j (aligned: T_j = T_i,
+  // both h x A).
+  void accumulate(int n, bool aligned, double *acc)
+  {
+    const double *Fx = col(C::FX), *Fy = col(C::FY), *Fz = col(C::FZ);
+    const double *Tix = col(C::TIX), *Tiy = col(C::TIY), *Tiz = col(C::TIZ);
+    const double *Tjx = aligned ? Tix : col(C::TJX), *Tjy = aligned ? Tiy : col(C::TJY);
+    const double *Tjz = aligned ? Tiz : col(C::TJZ);
     const int *bj = &rows_[0];
-    double ai[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    double ai[6] = {ai_[0], ai_[1], ai_[2], ai_[3], ai_[4], ai_[5]};
     for (int k = 0; k < n; ++k) {
       double *aj = acc + 6 * bj[k];
       ai[0] += Fx[k], ai[1] += Fy[k], ai[2] += Fz[k];
@@ -149,13 +185,18 @@ class DipoleBatch {
       aj[0] -= Fx[k], aj[1] -= Fy[k], aj[2] -= Fz[k];
       aj[3] += Tjx[k], aj[4] += Tjy[k], aj[5] += Tjz[k];
     }
-    for (int c = 0; c < 6; ++c) acc[6 * i + c] += ai[c];
+    for (int c = 0; c < 6; ++c) ai_[c] = ai[c];
   }
 
  private:
-  int stride_;
+  void flush(double *acc_i)
+  {
+    for (int c = 0; c < 6; ++c) acc_i[c] += ai_[c], ai_[c] = 0.0;
+  }
+
   std::vector<double> cols_;
   std::vector<int> rows_;
+  double ai_[6];  // atom i's sums over its blocks so far
 };
 
 }  // namespace MR

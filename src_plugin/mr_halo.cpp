@@ -134,7 +134,6 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
   const double *xs = &xs_[0];
   hfirst_.assign(nlocal + 1, 0);
   hlist_.clear();
-  maxn_ = 0;
   for (int i = 0; i < nlocal; ++i) {
     hfirst_[i] = (int)hlist_.size();
     const int gi = gidx_[i];  // the owned records come first: record index = mine index
@@ -160,8 +159,6 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
           }
         }
     }
-    const int n = (int)hlist_.size() - hfirst_[i];
-    maxn_ = n > maxn_ ? n : maxn_;
   }
   hfirst_[nlocal] = (int)hlist_.size();
   stats_.builds += 1;

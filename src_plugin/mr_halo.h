@@ -50,7 +50,7 @@ struct HaloStats {
 
 class Halo {
  public:
-  Halo() : maxn_(0), me_(0) {}
+  Halo() : me_(0) {}
   // Owned atom i partners record g (pair_coeff types, neigh_modify exclude).
   typedef bool (*InteractsFn)(const void *ctx, int i, const HaloRecord &g);
 
@@ -74,7 +74,6 @@ class Halo {
   int record_index(int i) const { return gidx_[i]; }  // owned atom -> record, -1: none
   const int *partners(int i) const { return hlist_.data() + hfirst_[i]; }
   int num_partners(int i) const { return hfirst_[i + 1] - hfirst_[i]; }
-  int max_partners() const { return maxn_; }
   // packed entries (the records held, in the bin order of the last build: partners() are
   // slots of these) and each slot's accumulator row (owned atom, or nlocal: dropped)
   const double *xs() const { return xs_.data(); }
@@ -103,7 +102,7 @@ class Halo {
   std::vector<int> order_;                 // slot (bin order) -> record index
   std::vector<int> hrow_, hfirst_, hlist_;  // slots' rows; CSR lists of slots
   std::vector<double> xs_, ms_, mh_;
-  int maxn_, me_;
+  int me_;
   HaloStats stats_;
 };
 

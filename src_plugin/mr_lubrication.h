@@ -202,6 +202,7 @@ inline void lubrication_pair(const LubricationCoeffs &c, const double *n, const 
 // the reach (or at r = 0: the engine's dummy lanes) is computed at its cutoff and multiplied
 // by 0: exact zeros, no branch.
 struct LubricationKernel {
+  static const bool FMA = true;  // its blocks with FMA contraction (mr_pair_engine.h)
   enum { C_RC2, C_ASUM, C_TWO_BY_ASUM, C_N1, C_N2, C_T, C_ALI, C_ALJ, C_R, NCONST };
   enum {
     D0, D1, D2, DV0, DV1, DV2, WI0, WI1, WI2, WJ0, WJ1, WJ2,

@@ -5,16 +5,22 @@
    forces and torques, and the SIMD dispatch (AVX-512 gathers and the kernel's clones for
    AVX-512, AVX2+FMA and the baseline, chosen at run time). No LIGGGHTS: the pair style
    (the adapter) builds the candidate pairs from its neighbour list and calls run().
-   Used by pair mr/lubrication (kernel MR::LubricationKernel, mr_lubrication.h);
-   doc/pair_mr_lubrication.md, "The pair loop". Tests: tests/cpp/test_pair_engine.cpp.
+   Used by pair mr/lubrication (kernel MR::LubricationKernel, mr_lubrication.h; whole:
+   doc/pair_mr_lubrication.md, "The pair loop") and pair mr/dipole (kernels
+   MR::DipoleKernel, MR::DipoleAlignedKernel, mr_dipole_batch.h; the blocks only:
+   doc/pair_mr_dipole.md, "Speed"). Tests: tests/cpp/test_pair_engine.cpp,
+   tests/cpp/test_dipole_engine.cpp.
 
    The kernel K provides:
+     FMA                compile its blocks with FMA contraction (block)
      NFIELD             fields of a block (NB doubles each): its inputs and outputs
      NCONST             constants of a pair (one set per class, or one per pair)
      DEL, FORCE, TI, TJ the first of 3 fields each: x_i - x_j (gathered), the force on i
                         (j gets -F), the torques on i and j (outputs)
      NGATHER            the number of gathered fields; static GatherField gather_field(g):
-                        the gather's field g (a constexpr function, folded by the compiler)
+                        the gather's field g (a constexpr function, folded by the compiler);
+                        (run only: a kernel used through block_uniform alone, as the dipole's,
+                        has its block filled by its adapter)
      void pair(const double *c, int cs, double *b) const
                         one pair: constant q at c[q cs], field q at b[q NB]; writes FORCE,
                         TI, TJ, without branches; a pair outside its cutoff gives exact
@@ -281,11 +287,8 @@ inline void gather(const int *bi, const int *bj, const double *const *src, doubl
 // ---- the block: the kernel over n pairs (a multiple of LANES), with VIRIAL the global
 // virial sum_pairs w (x_i - x_j) F_i in LANES partial sums per component (a single sum would
 // not vectorize: no reassociation). Independent iterations without branches: one loop that
-// GCC vectorizes, compiled with FMA contraction (the AVX2 and AVX-512 clones differ from the
-// baseline's, which has no FMA, in the last bits; each is deterministic). Constants: one
-// class's (UNIFORM, c[q]) or each pair's (c[q NB + k]).
-#pragma GCC push_options
-#pragma GCC optimize("fp-contract=fast")
+// GCC vectorizes. Constants: one class's (UNIFORM, c[q]) or each pair's (c[q NB + k]).
+// Inlined into the block functions below, it takes their floating-point contraction.
 template <class K, bool UNIFORM, bool VIRIAL>
 inline __attribute__((always_inline)) void block_lanes(const K &kern, const double *__restrict C,
                                                        double *__restrict B, int n,
@@ -306,22 +309,43 @@ inline __attribute__((always_inline)) void block_lanes(const K &kern, const doub
     }
 }
 
-// A block's forces, and its global virial into acc unless W is null (one call per block)
-template <class K>
-MR_ENGINE_CLONES void block_uniform(const K &kern, const double *C, double *B, int n,
-                                    const double *W, double (*acc)[LANES])
-{
-  if (W) block_lanes<K, true, true>(kern, C, B, n, W, acc);
-  else block_lanes<K, true, false>(kern, C, B, n, W, acc);
-}
-template <class K>
-MR_ENGINE_CLONES void block_pairwise(const K &kern, const double *C, double *B, int n,
-                                     const double *W, double (*acc)[LANES])
-{
-  if (W) block_lanes<K, false, true>(kern, C, B, n, W, acc);
-  else block_lanes<K, false, false>(kern, C, B, n, W, acc);
-}
+// A block's forces, and its global virial into acc unless W is null (one call per block), in
+// the kernel's clones, with one class's constants (UNIFORM) or each pair's. Two sets, chosen
+// by the kernel's K::FMA: block_fma compiled with FMA contraction (the AVX2 and AVX-512
+// clones then differ from the baseline's, which has no FMA, in the last bits; each is
+// deterministic), block_exact without (every clone the same bits as a scalar loop of the
+// kernel's formula without FMA).
+#define MR_ENGINE_BLOCK(NAME)                                                                  \
+  template <class K, bool UNIFORM>                                                            \
+  MR_ENGINE_CLONES void NAME(const K &kern, const double *C, double *B, int n, const double *W, \
+                             double(*acc)[LANES])                                             \
+  {                                                                                           \
+    if (W) block_lanes<K, UNIFORM, true>(kern, C, B, n, W, acc);                              \
+    else block_lanes<K, UNIFORM, false>(kern, C, B, n, W, acc);                               \
+  }
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=fast")
+MR_ENGINE_BLOCK(block_fma)
 #pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+MR_ENGINE_BLOCK(block_exact)
+#pragma GCC pop_options
+#undef MR_ENGINE_BLOCK
+
+template <class K, bool UNIFORM>
+inline void block(const K &kern, const double *C, double *B, int n, const double *W,
+                  double (*acc)[LANES])
+{
+  if (K::FMA) block_fma<K, UNIFORM>(kern, C, B, n, W, acc);
+  else block_exact<K, UNIFORM>(kern, C, B, n, W, acc);
+}
+template <class K>
+inline void block_uniform(const K &kern, const double *C, double *B, int n, const double *W,
+                          double (*acc)[LANES])
+{
+  block<K, true>(kern, C, B, n, W, acc);
+}
 
 // The n pairs' forces and torques added to the atoms (f, tq: 3 doubles an atom) pair by pair:
 // F to i, -F and T_j to s (a pair with s < 0 writes to a sink), T_i to i. Without a branch:
@@ -370,9 +394,9 @@ void run(const K &kern, const PairList &L, const double *uniform, const double *
       const int *bi = &L.i[k0], *bj = &L.j[k0], *bs = &L.s[k0];
       gather<K>(bi, bj, src, B, n8, nall, avx512, sg.sorted);
       const double *W = vir ? &L.w[k0] : nullptr;
-      if (uni) block_uniform<K>(kern, uniform + sg.cls * K::NCONST, B, n8, W, acc);
+      if (uni) block<K, true>(kern, uniform + sg.cls * K::NCONST, B, n8, W, acc);
       else
-        block_pairwise<K>(kern, L.pair_consts.data() + pbase + ((k0 - sg.begin) / NB) * K::NCONST * NB,
+        block<K, false>(kern, L.pair_consts.data() + pbase + ((k0 - sg.begin) / NB) * K::NCONST * NB,
                           B, n8, W, acc);
       scatter<K>(bi, bs, B, n, f, tq);
       if (tally_on) tally(bi, bj, bs, B, n);

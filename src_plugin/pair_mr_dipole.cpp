@@ -325,10 +325,6 @@ void PairMRDipole::pack_atoms(const double *h)
   mh_.resize(nall);
   for (int k = 0; k < nall; ++k)
     MR::pack_atom(x[k], radius[k], mom[k], h, &xs_[4 * k], &ms_[4 * k], &mh_[k]);
-  int maxj = 0;
-  for (int ii = 0; ii < list->inum; ++ii)
-    if (list->numneigh[list->ilist[ii]] > maxj) maxj = list->numneigh[list->ilist[ii]];
-  batch_.reserve(maxj);
 }
 
 // All pairs of the list, each once, into acc_. h: the common direction of the
@@ -337,6 +333,7 @@ void PairMRDipole::evaluate(const double *h)
 {
   pack_atoms(h);
   if (set_.near_field != MR::DipoleSettings::NEAR_NONE) prepare_near_field();
+  const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0], cutf = 0.5 * set_.cutoff_factor;
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     const double *mi = &ms_[4 * i];
@@ -344,10 +341,14 @@ void PairMRDipole::evaluate(const double *h)
     const int *jl = list->firstneigh[i];
     const int jn = list->numneigh[i];
     const double *xi = &xs_[4 * i];
-    const double *xs = &xs_[0], *ms = &ms_[0], *mh = &mh_[0], cutf = 0.5 * set_.cutoff_factor;
-    const int n = h ? batch_.gather<true, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf)
-                    : batch_.gather<false, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf);
-    if (n) add_batch(i, n, mi, h ? mh_[i] : 0.0, h, 1);  // the list holds each pair once
+    const double mhi = h ? mh_[i] : 0.0;
+    auto block = [&](int n) { add_batch(i, n, mi, mhi, h, 1); };  // the list: each pair once
+    double *ai = &acc_[6 * i];
+    near_fi_.clear();
+    if (h) batch_.for_blocks<true, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf, ai, block);
+    else batch_.for_blocks<false, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf, ai, block);
+    for (size_t k = 0; k < near_fi_.size(); k += 3)  // the near field's, in the pairs' order
+      ai[0] += near_fi_[k], ai[1] += near_fi_[k + 1], ai[2] += near_fi_[k + 2];
   }
   if (h) MR::rotate_torques(h, atom->nlocal + atom->nghost, &acc_[0]);
 }
@@ -358,9 +359,9 @@ void PairMRDipole::evaluate(const double *h)
 void PairMRDipole::add_batch(int i, int n, const double *mi, double mhi, const double *h,
                              int newton)
 {
-  typedef MR::DipoleBatch B;
+  typedef MR::DipoleFields B;
   batch_.run(n, mi, mhi, h);
-  batch_.accumulate(n, i, h != 0, &acc_[0]);
+  batch_.accumulate(n, h != 0, &acc_[0]);
   if (set_.near_field != MR::DipoleSettings::NEAR_NONE && !halo_) add_near_field(i, n);
   const double *dx = batch_.col(B::DX), *dy = batch_.col(B::DY), *dz = batch_.col(B::DZ);
   const double *Fx = batch_.col(B::FX), *Fy = batch_.col(B::FY), *Fz = batch_.col(B::FZ);

@@ -87,6 +87,7 @@ class PairMRDipole : public Pair {
   std::vector<double> near_inv_alpha_;  // 1 / (4 pi R^3 beta) per radius
   std::vector<int> near_k_;              // one atom's near partners (columns of batch_)
   std::vector<double> near_flag_;        //   and whether each gathered partner is one
+  std::vector<double> near_fi_;          // one atom's near-field forces on it, 3 per pair
   std::vector<int> near_idx_;            // per atom: its radius' index (-1: no moment)
   std::vector<double> near_H_;           // per atom: m / alpha, the field that magnetized it
   double near_chi_;

@@ -70,7 +70,6 @@ void PairMRDipole::evaluate_halo(const double *h)
     if (!halo_list_.complete())
       MR_FAIL(lmp, "%s: halo exchange did not end within its bound of hops (a defect: please "
               "report it with the input)", STYLE);
-    batch_.reserve(halo_list_.max_partners());
     hbuilt_ = update->ntimestep;
   }
   const double *xs = halo_list_.xs(), *ms = halo_list_.ms(), *mh = halo_list_.mh();
@@ -82,9 +81,10 @@ void PairMRDipole::evaluate_halo(const double *h)
     const int *jl = halo_list_.partners(i);
     const int jn = halo_list_.num_partners(i);
     const double mhi = h ? MR::dot3(mom[i], h) : 0.0;
-    const int n = h ? batch_.gather<true, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf)
-                    : batch_.gather<false, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf);
-    if (n) add_batch(i, n, mom[i], mhi, h, 0);
+    auto block = [&](int n) { add_batch(i, n, mom[i], mhi, h, 0); };
+    double *ai = &acc_[6 * i];
+    if (h) batch_.for_blocks<true, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf, ai, block);
+    else batch_.for_blocks<false, true>(xi, jl, jn, NEIGHMASK, xs, ms, mh, row, cutf, ai, block);
   }
   if (h) MR::rotate_torques(h, nlocal, &acc_[0]);
 }

@@ -266,13 +266,14 @@ void PairMRDipole::prepare_near_field()
 
 // The correction of the gathered partners of i (add_batch, LIGGGHTS' list: rows are atom
 // indices, each pair once) closer than near_range (R_i + R_j)/2 in gap, into acc_ (forces
-// only: linear isotropic spheres feel no torque about their centres), with its virial and
+// only: linear isotropic spheres feel no torque about their centres; i's into near_fi_,
+// which evaluate adds to i's row after all its point-dipole terms), with its virial and
 // moment tallied as the point-dipole terms are. The field of the pair, without each other's
 // part: the mean of H_k (prepare_near_field) less, in mode local, the partner's dipole field
 // at k.
 void PairMRDipole::add_near_field(int i, int n)
 {
-  typedef MR::DipoleBatch B;
+  typedef MR::DipoleFields B;
   const int p = near_idx_[i];
   if (p < 0) return;
   const double *dx = batch_.col(B::DX), *dy = batch_.col(B::DY), *dz = batch_.col(B::DZ);
@@ -360,8 +361,8 @@ void PairMRDipole::add_near_field(int i, int n)
     double F[3];
     MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
     if (i_first) F[0] = -F[0], F[1] = -F[1], F[2] = -F[2];  // the force on i
-    double *ai6 = &acc_[6 * i], *aj6 = &acc_[6 * j];
-    ai6[0] += F[0], ai6[1] += F[1], ai6[2] += F[2];
+    double *aj6 = &acc_[6 * j];  // i's share after its point dipoles' (evaluate)
+    near_fi_.push_back(F[0]), near_fi_.push_back(F[1]), near_fi_.push_back(F[2]);
     aj6[0] -= F[0], aj6[1] -= F[1], aj6[2] -= F[2];
     if (!evflag) continue;
     ev_tally_xyz(i, j, nlocal, 1, 0.0, 0.0, F[0], F[1], F[2], del[0], del[1], del[2]);
