@@ -56,15 +56,25 @@ inline void dipole_pair(const double *del, double rsq, const double *mi, const d
   out.U = r3inv * (mij - 3.0 * (mie * mje));
 }
 
+// The field tensor of a point dipole at the point displaced by del from it (|del|^2 = rsq
+// > 0), H = D m with D = p (3 e e^T - I), in its factors: writes the unit vector e = del / r,
+// returns p = 1 / (4 pi r_eval^3), with the guard of dipole_pair, r_eval = max(r, rmin).
+// add_dipole_H and the pole faces' image table (mr_images.cpp) are built on it.
+inline double dipole_tensor(const double *del, double rsq, double rmin, double *e)
+{
+  const double r = std::sqrt(rsq);
+  const double rinv = 1.0 / r;
+  e[0] = del[0] * rinv, e[1] = del[1] * rinv, e[2] = del[2] * rinv;
+  const double reval = r > rmin ? r : rmin;
+  return 1.0 / (4.0 * PI * reval * reval * reval);
+}
+
 // Field H = B / mu0 (A/m) of a dipole m at the point displaced by del from it,
 // with the same guard as dipole_pair. Adds into H.
 inline void add_dipole_H(const double *del, double rsq, const double *m, double rmin, double *H)
 {
-  const double r = std::sqrt(rsq);
-  const double rinv = 1.0 / r;
-  const double e[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
-  const double reval = r > rmin ? r : rmin;
-  const double pre = 1.0 / (4.0 * PI * reval * reval * reval);
+  double e[3];
+  const double pre = dipole_tensor(del, rsq, rmin, e);
   const double me = 3.0 * dot3(m, e);
   for (int k = 0; k < 3; ++k) H[k] += pre * (me * e[k] - m[k]);
 }

@@ -38,10 +38,8 @@ void ImageTable::add_images_of(const PoleFaces &p, int j, const double *xi, cons
     const double del[3] = {xi[0] - x[0], xi[1] - x[1], xi[2] - x[2]};
     const double rsq = dot3(del, del);
     if (!(rsq < rc * rc && rsq != 0.0)) return;
-    const double r = std::sqrt(rsq), rinv = 1.0 / r;  // as add_dipole_H
-    const double e[3] = {del[0] * rinv, del[1] * rinv, del[2] * rinv};
-    const double reval = r > rmin ? r : rmin;
-    const double pre = 1.0 / (4.0 * PI * reval * reval * reval);
+    double e[3];
+    const double pre = dipole_tensor(del, rsq, rmin, e);  // D = pre (3 e e^T - I)
     j_.push_back(j);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b)
