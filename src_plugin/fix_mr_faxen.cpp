@@ -9,6 +9,8 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "output.h"
+#include "signal_handling.h"
 #include "update.h"
 
 #include "mr_keywords.h"
@@ -302,6 +304,23 @@ void FixMRFaxen::post_force(int)
   // summed over ranks only when asked for (LAMMPS' fix addforce pattern: every rank
   // calls compute_vector on the same step), not on every step
   total_done_ = false;
+  if (!update->setupflag) contact_history_for_restart();
+}
+
+// LIGGGHTS' pair gran keeps the tangential contact history in its neighbour list and copies it
+// to the atoms (fix contacthistory, what a restart file holds) only when the list is rebuilt,
+// at the start of a step: a restart written at the end of the step (LIGGGHTS rebuilds the list
+// on those steps) held the history without the step's own increment, and a resumed run's
+// sticking contacts left the uninterrupted run at once (tau_bulk by 6e-4 of its largest value
+// within 400 steps at friction 0.5). On a step that writes a restart (periodic, or the forced
+// one of a SIGTERM: LIGGGHTS' request flags, which fix mr/signals sets for all ranks), the
+// list's history is copied to the atoms after the forces, as the rebuild would copy it.
+void FixMRFaxen::contact_history_for_restart()
+{
+  const bool forced = SignalHandler::request_write_restart || SignalHandler::request_quit;
+  if (!forced && !output->restart_requested(update->ntimestep)) return;
+  Fix *history = modify->find_fix_style_strict("contacthistory", 0);
+  if (history) history->pre_exchange();
 }
 
 double FixMRFaxen::compute_vector(int n)

@@ -63,6 +63,7 @@ class FixMRFaxen : public Fix {
   bigint saved_step_;     // -1: none
   int nsaved_;            // rows of saved_
   void restore_forces();
+  void contact_history_for_restart();
   void flow(MR::CouetteFlow &c, double &eta);
   void wall_flow(MR::CouetteFlow &c);
   int parse_couette(int narg, char **arg, int iarg);

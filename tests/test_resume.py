@@ -292,3 +292,50 @@ def test_sigterm_reaching_one_rank_stops_all_ranks_at_one_step(tmp_path, have_mp
     assert len(forced) == 1, os.listdir(cut)
     step = int(forced[0].split("_")[-1].split(".")[0])
     assert 10000 < step < 50000
+
+
+# full-precision forces and torques of every atom (the deck's dumps have none), one file per run
+FORCE_DUMP = """dump dF all custom {every} forces.$(step).txt id fx fy fz tqx tqy tqz
+dump_modify dF sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"
+"""
+
+
+def test_resume_keeps_the_sticking_contacts_history(tmp_path):
+    """A contact that sticks (its tangential force below friction times the normal force)
+    carries its tangential displacement in pair gran's history, which LIGGGHTS copies from its
+    neighbour list to the atoms (what a restart file holds) only when the list is rebuilt, at
+    the start of a step: a restart written at the end of the step held the history without that
+    step's increment. fix mr/faxen copies it again after the forces on a step that writes a
+    restart. Before, this resumed run's forces left the uninterrupted run's by 2.7e-4 of the
+    largest within 100 steps and tau_bulk by 3e-5 of its largest value (friction 0.5: at the
+    deck's 0.03 most contacts slide, and the sliding ones forget the lost increment); now the
+    resumed run is the uninterrupted one bit for bit, serially."""
+    opts = dict(field="on", phi="0.3", friction="0.5", vinit="0.5", nout="100",
+                checkpoint="300", ndump="0", nsample="1", extra="forces.in")
+    dt = 2e-10
+    folders = {}
+    for name in ("ref", "cut"):
+        folders[name] = tmp_path / name
+        folders[name].mkdir()
+        (folders[name] / "forces.in").write_text(FORCE_DUMP.format(every=100))
+    run(folders["ref"], t_run=f"{600 * dt:g}", **opts)
+    run(folders["cut"], t_run=f"{300 * dt:g}", **opts)
+    out = run(folders["cut"], t_run=f"{600 * dt:g}", resume="yes", **opts)
+    assert "resumed from restart.300" in out
+    ref = {f.timestep: f for f in read_dump(folders["ref"] / "forces.0.txt")}
+    resumed = read_dump(folders["cut"] / "forces.300.txt")
+    assert [f.timestep for f in resumed] == [300, 400, 500, 600]
+    cols = ["fx", "fy", "fz", "tqx", "tqy", "tqz"]
+    for f in resumed[1:]:            # the forces the resumed run computed (not its setup's)
+        a = np.column_stack([ref[f.timestep][c] for c in cols])
+        b = np.column_stack([f[c] for c in cols])
+        np.testing.assert_array_equal(f["id"], ref[f.timestep]["id"])
+        assert np.abs(a).max() > 0
+        np.testing.assert_array_equal(b, a, err_msg=f"step {f.timestep}")
+    a, b = read_ave_time(folders["ref"] / "stress.txt"), read_ave_time(folders["cut"] / "stress.txt")
+    np.testing.assert_array_equal(b.data[:, 0], a.data[:, 0])
+    after = a.data[:, 0] > 300
+    for k, name in enumerate(a.names):
+        scale = np.abs(a.data[:, k]).max()
+        d = np.abs(b.data[after, k] - a.data[after, k]).max()
+        assert d <= 1e-5 * scale, (name, d / scale)
