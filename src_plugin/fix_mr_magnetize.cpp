@@ -18,6 +18,7 @@
 #include "mr_links.h"
 #include "mr_outputs.h"
 #include "mr_reach.h"
+#include "mr_record.h"
 #include "pair_mr_dipole.h"
 
 using namespace LAMMPS_NS;
@@ -26,8 +27,9 @@ using namespace FixConst;
 const char *const FixMRMagnetize::MOMENT_PROPERTY = "mr_moment";
 
 namespace {
-// solver krylov's records of the previous solve (not restarted: a run starts from the
-// external-field moments); the step -1 marks an atom without one
+// solver krylov's records of the previous solve (restarted with the moments: a run resumed
+// at the restart's step goes on from both; any other run starts from the external-field
+// moments); the step -1 marks an atom without one
 const char *const PREVIOUS_PROPERTY = "mr_moment_previous";
 const char *const STYLE = "Fix mr/magnetize";
 const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
@@ -76,7 +78,7 @@ void FixMRMagnetize::post_create()
       PREVIOUS_PROPERTY, "property/atom", "vector", 5, 0, style, false));
   if (!fix_prev_) {
     const char *fixarg[13] = {PREVIOUS_PROPERTY, "all", "property/atom", PREVIOUS_PROPERTY,
-                              "vector", "no", "no", "no", "0.", "0.", "0.", "-1.", "-1."};
+                              "vector", "yes", "no", "no", "0.", "0.", "0.", "-1.", "-1."};
     fix_prev_ = modify->add_fix_property_atom(13, const_cast<char **>(fixarg), style);
   }
 }
@@ -141,7 +143,30 @@ void FixMRMagnetize::setup_pre_force(int)
   // after this call; the moments set here are the initial values.
   fix_moment_->just_created = 0;
   if (fix_prev_) fix_prev_->just_created = 0;
-  update_moments(true);
+  if (!resume_solve()) update_moments(true);
+}
+
+// A run resumed from a restart written at this step (mode local): the restart's moments are
+// those the uninterrupted run goes on from, and its records (solver krylov) the warm start's.
+// Solving them again here, from the external-field moments as a run starts, gives other
+// moments within the tolerance, and the resumed run left the uninterrupted one by them (the
+// physical preset, paper cell: forces by 1.8e-6 of the largest within 500 steps).
+bool FixMRMagnetize::resume_solve()
+{
+  const RestartSolve r = from_restart_;
+  from_restart_ = RestartSolve();
+  if (!set_.local() || r.step != update->ntimestep || r.moments_step < 0) return false;
+  evaluate_field();
+  for (int k = 0; k < 3; ++k) Hlast_[k] = st_.H[k];
+  array_atom = fix_moment_->array_atom;
+  fix_moment_->do_forward_comm();
+  build_list();  // as on the restart's step, a reneighboring (LIGGGHTS' on restart steps)
+  if (krylov()) solved_step_ = r.solved_step, prev_step_ = r.prev_step;
+  st_.moments_step = r.moments_step;
+  have_moments_ = true;
+  last_iterations_ = 0;
+  last_residual_ = 0.0;
+  return true;
 }
 
 void FixMRMagnetize::pre_force(int)
@@ -452,7 +477,11 @@ double FixMRMagnetize::compute_vector(int n)
 // the fix's own settings only (pair mr/dipole writes and compares its own)
 void FixMRMagnetize::write_restart(FILE *fp)
 {
-  set_.write(lmp, fp);
+  MR::Record state;
+  state.add("at_step", (double)update->ntimestep);
+  state.add("moments_step", (double)st_.moments_step);
+  state.add("solved_step", (double)solved_step_), state.add("prev_step", (double)prev_step_);
+  set_.write(lmp, fp, state);
 }
 
 void FixMRMagnetize::restart(char *buf)
@@ -460,4 +489,10 @@ void FixMRMagnetize::restart(char *buf)
   MR::MagnetizeSettings was;
   bool full = false;
   if (was.read(buf, full)) set_.compare_with_restart(lmp, STYLE, id, was, full);
+  MR::Record r;
+  if (!MR::Record::is_record(buf) || !r.parse(buf, (size_t)-1)) return;
+  from_restart_.step = (bigint)r.get("at_step", -1.0);
+  from_restart_.moments_step = (bigint)r.get("moments_step", -1.0);
+  from_restart_.solved_step = (bigint)r.get("solved_step", -1.0);
+  from_restart_.prev_step = (bigint)r.get("prev_step", -1.0);
 }

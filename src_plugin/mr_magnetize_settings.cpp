@@ -267,9 +267,9 @@ bool MagnetizeSettings::local_only_set(char *buf, int n) const
   return !s.empty();
 }
 
-void MagnetizeSettings::write(LAMMPS *lmp, FILE *fp) const
+void MagnetizeSettings::write(LAMMPS *lmp, FILE *fp, const Record &state) const
 {
-  Record r;
+  Record r(state);
   r.add("model", curve.kind), r.add("chi", curve.chi), r.add("Ms", curve.Ms);
   r.add("mode", mode), r.add("demag", demag ? 1.0 : 0.0);
   r.add("solver", solver), r.add("tolerance", tolerance), r.add("max_iter", max_iter);

@@ -63,8 +63,9 @@ struct MagnetizeSettings {
   // external (the deck passes them, at their defaults, in every mode).
   void check(LAMMPS_NS::LAMMPS *lmp, const char *style, const char *id, int nfixes,
              Warned &warned) const;
-  // Restart record (written by rank 0): self-describing, each setting by name (mr_record.h).
-  void write(LAMMPS_NS::LAMMPS *lmp, FILE *fp) const;
+  // Restart record (written by rank 0): self-describing, each setting by name (mr_record.h),
+  // then the fields of `state` (the fix's own, e.g. the steps of its last solve).
+  void write(LAMMPS_NS::LAMMPS *lmp, FILE *fp, const Record &state) const;
   // From a record, also the older version-numbered ones (version 2: every setting; version 1:
   // model, chi, Ms, mode, demag). false if buf is none of these; full: the record holds more
   // than model, mode and demag (settings it does not hold keep their defaults).

@@ -300,18 +300,12 @@ dump_modify dF sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g"
 """
 
 
-def test_resume_keeps_the_sticking_contacts_history(tmp_path):
-    """A contact that sticks (its tangential force below friction times the normal force)
-    carries its tangential displacement in pair gran's history, which LIGGGHTS copies from its
-    neighbour list to the atoms (what a restart file holds) only when the list is rebuilt, at
-    the start of a step: a restart written at the end of the step held the history without that
-    step's increment. fix mr/faxen copies it again after the forces on a step that writes a
-    restart. Before, this resumed run's forces left the uninterrupted run's by 2.7e-4 of the
-    largest within 100 steps and tau_bulk by 3e-5 of its largest value (friction 0.5: at the
-    deck's 0.03 most contacts slide, and the sliding ones forget the lost increment); now the
-    resumed run is the uninterrupted one bit for bit, serially."""
-    opts = dict(field="on", phi="0.3", friction="0.5", vinit="0.5", nout="100",
-                checkpoint="300", ndump="0", nsample="1", extra="forces.in")
+def _resume_is_the_straight_run(tmp_path, **kw):
+    """The deck (small cell, serial) run to step 600 straight, and to 300 then resumed to 600:
+    after the restart step the resumed run's forces and torques (full precision, every atom)
+    are the straight run's bit for bit, and every column of the stress table too."""
+    opts = dict(phi="0.3", nout="100", checkpoint="300", ndump="0", nsample="1",
+                extra="forces.in", **kw)
     dt = 2e-10
     folders = {}
     for name in ("ref", "cut"):
@@ -333,9 +327,26 @@ def test_resume_keeps_the_sticking_contacts_history(tmp_path):
         assert np.abs(a).max() > 0
         np.testing.assert_array_equal(b, a, err_msg=f"step {f.timestep}")
     a, b = read_ave_time(folders["ref"] / "stress.txt"), read_ave_time(folders["cut"] / "stress.txt")
-    np.testing.assert_array_equal(b.data[:, 0], a.data[:, 0])
-    after = a.data[:, 0] > 300
-    for k, name in enumerate(a.names):
-        scale = np.abs(a.data[:, k]).max()
-        d = np.abs(b.data[after, k] - a.data[after, k]).max()
-        assert d <= 1e-5 * scale, (name, d / scale)
+    np.testing.assert_array_equal(b.data, a.data)
+
+
+def test_resume_keeps_the_sticking_contacts_history(tmp_path):
+    """A contact that sticks (its tangential force below friction times the normal force)
+    carries its tangential displacement in pair gran's history, which LIGGGHTS copies from its
+    neighbour list to the atoms (what a restart file holds) only when the list is rebuilt, at
+    the start of a step: a restart written at the end of the step held the history without that
+    step's increment. fix mr/faxen copies it again after the forces on a step that writes a
+    restart. Before, this resumed run's forces left the uninterrupted run's by 1e-2 (relative,
+    an atom's) within 100 steps and tau_bulk by 3e-5 of its largest value (friction 0.5: at the
+    deck's 0.03 most contacts slide, and the sliding ones forget the lost increment)."""
+    _resume_is_the_straight_run(tmp_path, field="on", friction="0.5", vinit="0.5")
+
+
+def test_resume_goes_on_from_the_restarts_moments(tmp_path):
+    """The physical preset (mode local, solver krylov): a run starts its moments from the
+    external field and solves them to the tolerance; resumed at the restart's step, fix
+    mr/magnetize goes on from the restart's moments and its warm-start records instead.
+    Before, the resumed run's forces left the uninterrupted run's by 1.8e-6 of the largest
+    within 100 steps (the solve's tolerance 1e-6), and v_Fd_z, a sum that cancels to
+    round-off, by more than its own largest value."""
+    _resume_is_the_straight_run(tmp_path, field="on", magnet="physical")
