@@ -146,18 +146,18 @@ void FixMRMagnetize::setup_pre_force(int)
   if (!resume_solve()) update_moments(true);
 }
 
-// A run resumed from a restart written at this step (mode local): the restart's moments are
-// those the uninterrupted run goes on from, and its records (solver krylov) the warm start's.
-// Solving them again here, from the external-field moments as a run starts, gives other
-// moments within the tolerance, and the resumed run left the uninterrupted one by them (the
-// physical preset, paper cell: forces by 1.8e-6 of the largest within 500 steps).
+// A run resumed from a restart written at this step (mode local) goes on from the restart's
+// moments, of the field they were solved for (another field of the input is solved for next
+// step), and its records (solver krylov) for the warm start, as the uninterrupted run does.
+// Solving them again here from the external-field moments, as a run starts, gave other moments
+// within the tolerance (magnet physical, paper cell: forces 1.8e-6 of the largest off).
 bool FixMRMagnetize::resume_solve()
 {
   const RestartSolve r = from_restart_;
   from_restart_ = RestartSolve();
   if (!set_.local() || r.step != update->ntimestep || r.moments_step < 0) return false;
   evaluate_field();
-  for (int k = 0; k < 3; ++k) Hlast_[k] = st_.H[k];
+  for (int k = 0; k < 3; ++k) Hlast_[k] = r.H[k];
   array_atom = fix_moment_->array_atom;
   fix_moment_->do_forward_comm();
   build_list();  // as on the restart's step, a reneighboring (LIGGGHTS' on restart steps)
@@ -477,11 +477,11 @@ double FixMRMagnetize::compute_vector(int n)
 // the fix's own settings only (pair mr/dipole writes and compares its own)
 void FixMRMagnetize::write_restart(FILE *fp)
 {
-  MR::Record state;
-  state.add("at_step", (double)update->ntimestep);
-  state.add("moments_step", (double)st_.moments_step);
-  state.add("solved_step", (double)solved_step_), state.add("prev_step", (double)prev_step_);
-  set_.write(lmp, fp, state);
+  MR::Record s;
+  s.add("at_step", (double)update->ntimestep), s.add("moments_step", (double)st_.moments_step);
+  s.add("solved_step", (double)solved_step_), s.add("prev_step", (double)prev_step_);
+  s.add("H_x", Hlast_[0]), s.add("H_y", Hlast_[1]), s.add("H_z", Hlast_[2]);
+  set_.write(lmp, fp, s);
 }
 
 void FixMRMagnetize::restart(char *buf)
@@ -495,4 +495,5 @@ void FixMRMagnetize::restart(char *buf)
   from_restart_.moments_step = (bigint)r.get("moments_step", -1.0);
   from_restart_.solved_step = (bigint)r.get("solved_step", -1.0);
   from_restart_.prev_step = (bigint)r.get("prev_step", -1.0);
+  for (int k = 0; k < 3; ++k) from_restart_.H[k] = r.get(k ? (k == 1 ? "H_y" : "H_z") : "H_x", 0.0);
 }

@@ -68,9 +68,11 @@ class FixMRMagnetize : public Fix {
   // moments)
   class FixPropertyAtom *fix_prev_;
   bigint solved_step_, prev_step_;
-  // the solve's steps in the restart file read (at_step: the step it was written on; -1: none)
+  // the solve's state in the restart file read (step: the one it was written on; -1: none;
+  // H: the field its moments were computed for)
   struct RestartSolve {
     bigint step = -1, moments_step = -1, solved_step = -1, prev_step = -1;
+    double H[3] = {0.0, 0.0, 0.0};
   } from_restart_;
   bool resume_solve();
   class NeighList *list_;
