@@ -21,6 +21,7 @@
 
 #include "mr_constants.h"
 #include "mr_magnetization.h"
+#include "mr_two_sphere.h"
 
 namespace MR {
 
@@ -75,7 +76,12 @@ inline double near_field_ln(double x)
   const std::uint64_t mb = b - ((top - 1023) << 52);            // x / 2^e
   double m;
   std::memcpy(&m, &mb, sizeof m);
-  const double e = (double)((std::int64_t)top - 1023);
+  // e = top - 1023 as a double without an int64 conversion (none in SSE2: the loops of
+  // NearFieldTable::forces vectorize): the bits of 2^52 + top, less 2^52 + 1023, exact
+  const std::uint64_t eb = 0x4330000000000000ULL | top;
+  double e;
+  std::memcpy(&e, &eb, sizeof e);
+  e -= 4503599627371519.0;  // 2^52 + 1023
   const double s = (m - 1.0) / (m + 1.0), s2 = s * s;
   const double p = 1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9 +
                    s2 * (1.0 / 11 + s2 * (1.0 / 13))))));
@@ -83,14 +89,44 @@ inline double near_field_ln(double x)
 }
 
 // The switch of the correction: 1 for g <= range/2, 0 for g >= range, smoothstep (C1) between
-// (g, range: the gap over abar).
+// (g, range: the gap over abar), as near_field_smoothstep(near_field_taper_t(g, range)): t
+// clamped to [0, 1] (1 at range/2, 0 at range) gives exactly 1 and 0 there. Branch free; the
+// two parts separate for NearFieldTable::forces (in one loop GCC 12 turns the selects into
+// branches and does not vectorize it).
+inline double near_field_taper_t(double g, double range)
+{
+  double t = 2.0 * (range - g) / range;
+  t = t > 1.0 ? 1.0 : t;
+  t = t < 0.0 ? 0.0 : t;
+  return t;
+}
+inline double near_field_smoothstep(double t) { return t * t * (3.0 - 2.0 * t); }
 inline double near_field_taper(double g, double range)
 {
-  if (g <= 0.5 * range) return 1.0;
-  if (g >= range) return 0.0;
-  const double t = 2.0 * (range - g) / range;  // 1 at range/2, 0 at range
-  return t * t * (3.0 - 2.0 * t);
+  return near_field_smoothstep(near_field_taper_t(g, range));
 }
+
+// The close pairs of one table gathered for NearFieldTable::forces (pair mr/dipole's
+// near_field two_sphere: the correction of a whole evaluation's close pairs in batches):
+// per pair the rows i, j, del = x_i - x_j, sig = R_i + R_j, the pair's field H (mode local:
+// before the guard's mutual part, which forces takes off with MS = m_i + m_j), the kernel's
+// scratch and the force F on i.
+class NearPairs {
+ public:
+  enum { DX, DY, DZ, SIG, HX, HY, HZ, MSX, MSY, MSZ, RINV, TAPER, SCALE, W0, W1, W2, W3,
+         FA, FT, XX, FX, FY, FZ, NCOL };
+  static const int CAP = 256;  // pairs per batch (the columns stay in the L2 cache)
+  NearPairs() : n(0), cols_(NCOL * (size_t)CAP), i(CAP), j(CAP), node(CAP) {}
+  double *col(int c) { return &cols_[(size_t)c * CAP]; }
+  const double *col(int c) const { return &cols_[(size_t)c * CAP]; }
+  int n;  // pairs held
+
+ private:
+  std::vector<double> cols_;
+
+ public:
+  std::vector<int> i, j, node;  // rows of the pair's atoms; the table's node block (scratch)
+};
 
 class NearFieldTable {
  public:
@@ -122,37 +158,113 @@ class NearFieldTable {
   // The same without taper, by interpolation (for the tests: against the kernel)
   PairCoefficients interpolated(double d) const
   {
-    double g = (d - a1_ - a2_) * inv_abar_;
-    if (!(g > GAP_MIN)) g = GAP_MIN;  // contact and overlap (and NaN) at the smallest gap
-    const double s = (near_field_ln(g) - u0_) * inv_du_;  // >= 0
-    int k = (int)s;
-    k = k < 1 ? 1 : (k > n_ - 3 ? n_ - 3 : k);
-    const double t = s - k;
-    // four-point Lagrange weights on the nodes k-1 .. k+2
-    const double tp = t + 1.0, tm = t - 1.0, t2 = t - 2.0;
-    const double w0 = -t * tm * t2 * (1.0 / 6.0), w1 = 0.5 * tp * tm * t2;
-    const double w2 = -0.5 * tp * t * t2, w3 = tp * t * tm * (1.0 / 6.0);
-    const double *a = &g_[3 * (k - 1)];
-    const double dd = 2.0 + g;  // d / abar
-    const double dd2 = dd * dd;
-    const double scale = mu0_abar2_ / (dd2 * dd2);
+    int k;
+    double w[4], scale;
+    locate(d, k, w, scale);
     PairCoefficients out;
-    out.Fa = scale * (w0 * a[0] + w1 * a[3] + w2 * a[6] + w3 * a[9]);
-    out.Ft = scale * (w0 * a[1] + w1 * a[4] + w2 * a[7] + w3 * a[10]);
-    out.X = scale * (w0 * a[2] + w1 * a[5] + w2 * a[8] + w3 * a[11]);
+    out.Fa = scale * combine(k, w, 0);
+    out.Ft = scale * combine(k, w, 1);
+    out.X = scale * combine(k, w, 2);
     return out;
   }
+  // The tapered correction's force on atom i of each of the b.n pairs of b (the table's
+  // radii; del = x_i - x_j, e = del / |del|): F = two_sphere_force(correction(|del|), e, H),
+  // with H less the guard's mutual part (mutual: mode local; as pair mr/dipole's) first.
+  // Bit for bit correction() and two_sphere_force per pair, in passes of independent pairs
+  // (branch free: the arithmetic vectorizes, the table's loads overlap). Inline: compiled
+  // with the pair's options.
+  void forces(NearPairs &b, bool mutual) const;
   double a1() const { return a1_; }
   double a2() const { return a2_; }
   double range() const { return range_; }
   int nodes() const { return n_; }
 
  private:
+  // interpolated's first part, branch free (forces' vectorized pass): the node block k (nodes
+  // k-1 .. k+2), its four-point Lagrange weights in ln(g) and the scale mu0 abar^2 / (d/abar)^4
+  // at centre distance d, the gap clamped at GAP_MIN abar (contact, overlap and NaN)
+  void locate(double d, int &k, double *w, double &scale) const
+  {
+    double g = (d - a1_ - a2_) * inv_abar_;
+    g = g > GAP_MIN ? g : GAP_MIN;
+    const double s = (near_field_ln(g) - u0_) * inv_du_;  // >= 0
+    const int hi = n_ - 3;
+    k = (int)s;
+    k = k > 1 ? k : 1;  // nodes 1 .. n - 3 (n >= 4); two selects (vectorize)
+    k = k < hi ? k : hi;
+    const double t = s - k;
+    const double tp = t + 1.0, tm = t - 1.0, t2 = t - 2.0;
+    w[0] = -t * tm * t2 * (1.0 / 6.0), w[1] = 0.5 * tp * tm * t2;
+    w[2] = -0.5 * tp * t * t2, w[3] = tp * t * tm * (1.0 / 6.0);
+    const double dd = 2.0 + g;  // d / abar
+    const double dd2 = dd * dd;
+    scale = mu0_abar2_ / (dd2 * dd2);
+  }
+  // its second part: component c (Fa, Ft, X) of the block k with the weights w, unscaled
+  double combine(int k, const double *w, int c) const
+  {
+    const double *a = &g_[3 * (k - 1) + c];
+    return w[0] * a[0] + w[1] * a[3] + w[2] * a[6] + w[3] * a[9];
+  }
+
   double a1_, a2_, abar_, inv_abar_, mu0_abar2_, range_;
   double u0_, du_, inv_du_;   // node k at u = u0 + k du, u = ln(h / abar)
   int n_;
   std::vector<double> g_;     // 3 per node: (exact - model) / (mu0 abar^2) * (d / abar)^4
 };
+
+__attribute__((noinline)) inline void NearFieldTable::forces(NearPairs &b, bool mutual) const
+{
+  typedef NearPairs P;
+  const int n = b.n;
+  const double *__restrict__ dx = b.col(P::DX), *__restrict__ dy = b.col(P::DY);
+  const double *__restrict__ dz = b.col(P::DZ);
+  double *__restrict__ Hx = b.col(P::HX), *__restrict__ Hy = b.col(P::HY);
+  double *__restrict__ Hz = b.col(P::HZ);
+  double *__restrict__ rinv = b.col(P::RINV), *__restrict__ taper = b.col(P::TAPER);
+  double *__restrict__ scale = b.col(P::SCALE), *__restrict__ w0 = b.col(P::W0);
+  double *__restrict__ w1 = b.col(P::W1), *__restrict__ w2 = b.col(P::W2);
+  double *__restrict__ w3 = b.col(P::W3), *__restrict__ Fa = b.col(P::FA);
+  double *__restrict__ Ft = b.col(P::FT), *__restrict__ X = b.col(P::XX);
+  double *__restrict__ Fx = b.col(P::FX), *__restrict__ Fy = b.col(P::FY);
+  double *__restrict__ Fz = b.col(P::FZ);
+  int *__restrict__ node = &b.node[0];
+  if (mutual) {  // less half of j's field at i and of i's at j: the field of m_i + m_j
+    const double *__restrict__ sg = b.col(P::SIG), *__restrict__ msx = b.col(P::MSX);
+    const double *__restrict__ msy = b.col(P::MSY), *__restrict__ msz = b.col(P::MSZ);
+    for (int k = 0; k < n; ++k) {
+      const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+      const double r = std::sqrt(r2);
+      const double reval = r > sg[k] ? r : sg[k];
+      const double pre = 0.5 / (4.0 * PI * reval * reval * reval);
+      const double me = 3.0 * (msx[k] * dx[k] + msy[k] * dy[k] + msz[k] * dz[k]) / r2;
+      Hx[k] -= pre * (me * dx[k] - msx[k]);
+      Hy[k] -= pre * (me * dy[k] - msy[k]);
+      Hz[k] -= pre * (me * dz[k] - msz[k]);
+    }
+  }
+  for (int k = 0; k < n; ++k) {  // the distance, the taper, the node block and its weights
+    const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
+    rinv[k] = 1.0 / r;
+    taper[k] = near_field_taper_t((r - a1_ - a2_) * inv_abar_, range_);  // t: smoothstep below
+    double w[4];
+    locate(r, node[k], w, scale[k]);
+    w0[k] = w[0], w1[k] = w[1], w2[k] = w[2], w3[k] = w[3];
+  }
+  for (int k = 0; k < n; ++k) {  // the table's rows (indexed loads)
+    const double w[4] = {w0[k], w1[k], w2[k], w3[k]}, tw = near_field_smoothstep(taper[k]);
+    Fa[k] = scale[k] * combine(node[k], w, 0) * tw;
+    Ft[k] = scale[k] * combine(node[k], w, 1) * tw;
+    X[k] = scale[k] * combine(node[k], w, 2) * tw;
+  }
+  for (int k = 0; k < n; ++k) {  // the force
+    const double e[3] = {rinv[k] * dx[k], rinv[k] * dy[k], rinv[k] * dz[k]};
+    const double H[3] = {Hx[k], Hy[k], Hz[k]};
+    double F[3];
+    two_sphere_force(Fa[k], Ft[k], X[k], e, H, F);
+    Fx[k] = F[0], Fy[k] = F[1], Fz[k] = F[2];
+  }
+}
 
 }  // namespace MR
 

@@ -349,6 +349,7 @@ void PairMRDipole::evaluate(const double *h)
                     : batch_.gather<false, false>(xi, jl, jn, NEIGHMASK, xs, ms, mh, 0, cutf);
     if (n) add_batch(i, n, mi, h ? mh_[i] : 0.0, h, 1);  // the list holds each pair once
   }
+  if (set_.near_field != MR::DipoleSettings::NEAR_NONE && !halo_) flush_near_field();
   if (h) MR::rotate_torques(h, atom->nlocal + atom->nghost, &acc_[0]);
 }
 

@@ -87,6 +87,7 @@ class PairMRDipole : public Pair {
   std::vector<double> near_inv_alpha_;  // 1 / (4 pi R^3 beta) per radius
   std::vector<int> near_k_;              // one atom's near partners (columns of batch_)
   std::vector<double> near_flag_;        //   and whether each gathered partner is one
+  std::vector<MR::NearPairs> near_pairs_;  // two_sphere: the close pairs, a batch per table
   std::vector<int> near_idx_;            // per atom: its radius' index (-1: no moment)
   std::vector<double> near_H_;           // per atom: m / alpha, the field that magnetized it
   double near_chi_;
@@ -117,6 +118,8 @@ class PairMRDipole : public Pair {
   int near_radius_index(double r) const;
   void prepare_near_field();
   void add_near_field(int i, int n);
+  void flush_near_field(int t = -1);
+  void add_near_pair(int i, int j, const double *F, const double *del, int nlocal);
   bool evaluation_due() const;
   void pack_atoms(const double *h);
   void evaluate(const double *h);

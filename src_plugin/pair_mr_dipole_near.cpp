@@ -252,6 +252,7 @@ void PairMRDipole::prepare_near_field()
     }
     return;
   }
+  near_pairs_.resize(near_tables_.size());  // two_sphere: a batch per table
   for (int k = 0; k < nall; ++k) {
     const double *xk = &xs_[4 * k], *mk = &ms_[4 * k];
     if (mk[3] == 0.0 || near_tables_.empty()) {
@@ -269,7 +270,8 @@ void PairMRDipole::prepare_near_field()
 // only: linear isotropic spheres feel no torque about their centres), with its virial and
 // moment tallied as the point-dipole terms are. The field of the pair, without each other's
 // part: the mean of H_k (prepare_near_field) less, in mode local, the partner's dipole field
-// at k.
+// at k. two_sphere: the close pairs go into the batch of their table (near_pairs_), whose
+// forces flush_near_field evaluates together, when full and at the end of the evaluation.
 void PairMRDipole::add_near_field(int i, int n)
 {
   typedef MR::DipoleBatch B;
@@ -282,7 +284,6 @@ void PairMRDipole::add_near_field(int i, int n)
   const double *mi = &ms_[4 * i], *Hi = &near_H_[3 * i];
   const int nlocal = atom->nlocal;
   const bool one = near_tables_.size() == 1;
-  const bool fe = set_.near_field == MR::DipoleSettings::NEAR_TABLE;
   // the near partners, compacted without branches (a quarter of the gathered ones in a dense
   // suspension: a branch per partner mispredicts); aligned moments (mode external) have the
   // column m.h, zero for an atom without moment, which the aligned gather keeps
@@ -303,9 +304,29 @@ void PairMRDipole::add_near_field(int i, int n)
     near_k_[nn] = k;
     nn += flag[k] != 0.0;
   }
-  for (int kk = 0; kk < nn; ++kk) {
+  if (set_.near_field != MR::DipoleSettings::NEAR_TABLE) {  // two_sphere: into the batches
+    typedef MR::NearPairs P;
+    for (int kk = 0; kk < nn; ++kk) {
+      const int k = near_k_[kk], j = bj[k], q = near_idx_[j];
+      const int t = one ? 0 : (p <= q ? p + q * (q + 1) / 2 : q + p * (p + 1) / 2);
+      MR::NearPairs &b = near_pairs_[t];
+      const int m = b.n;
+      const double *Hj = &near_H_[3 * j], *mj = &ms_[4 * j];
+      b.i[m] = i, b.j[m] = j;
+      b.col(P::DX)[m] = dx[k], b.col(P::DY)[m] = dy[k], b.col(P::DZ)[m] = dz[k];
+      b.col(P::SIG)[m] = sg[k];
+      b.col(P::HX)[m] = 0.5 * (Hi[0] + Hj[0]), b.col(P::HY)[m] = 0.5 * (Hi[1] + Hj[1]);
+      b.col(P::HZ)[m] = 0.5 * (Hi[2] + Hj[2]);
+      b.col(P::MSX)[m] = mi[0] + mj[0], b.col(P::MSY)[m] = mi[1] + mj[1];
+      b.col(P::MSZ)[m] = mi[2] + mj[2];
+      if (++b.n == P::CAP) flush_near_field(t);
+    }
+    return;
+  }
+  for (int kk = 0; kk < nn; ++kk) {  // near_field table
     const int k = near_k_[kk], j = bj[k];
     const int q = near_idx_[j];
+    if (q < 0) continue;
     const double del[3] = {dx[k], dy[k], dz[k]}, sig = sg[k];
     const double r2 = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
     const double r = std::sqrt(r2);
@@ -325,51 +346,71 @@ void PairMRDipole::add_near_field(int i, int n)
     }
     const double s = i_first ? -1.0 / r : 1.0 / r;  // e = (x_2 - x_1) / r; F2 on sphere 2
     const double e[3] = {s * del[0], s * del[1], s * del[2]};
-    MR::PairCoefficients c;
-    if (fe) {  // w [F_table - F_model], F_model the isolated pair's point dipoles in H
-      if (q < 0) continue;
-      const double g = (r - 2.0 * near_R_) / near_R_;
-      const double w = MR::near_field_taper(g, set_.near_range);
-      if (w == 0.0) continue;
-      const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
-      c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
-      // the model at the table's clamped gap too: contact and overlap get the correction of
-      // the smallest gap, bounded (as two_sphere's)
-      const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
-      MR::PairCoefficients m;
-      if (!near_mutual_) {  // mode external: the moments |m_k| / |H| H
-        m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
-      } else {  // mode local: the two mutually induced dipoles of the fixes' curve in H
-        const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
-        const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
-        const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
-        if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
-          char msg[256];
-          snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of the pair "
-                   "at gap %g R in the field %g A/m along, %g across did not converge (a "
-                   "defect: please report it)", STYLE, g, hp, ht);
-          error->one(FLERR, msg);
-        }
+    // w [F_table - F_model], F_model the isolated pair's point dipoles in H
+    const double g = (r - 2.0 * near_R_) / near_R_;
+    const double w = MR::near_field_taper(g, set_.near_range);
+    if (w == 0.0) continue;
+    const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
+    MR::PairCoefficients c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
+    // the model at the table's clamped gap too: contact and overlap get the correction of
+    // the smallest gap, bounded (as two_sphere's)
+    const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
+    MR::PairCoefficients m;
+    if (!near_mutual_) {  // mode external: the moments |m_k| / |H| H
+      m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
+    } else {  // mode local: the two mutually induced dipoles of the fixes' curve in H
+      const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
+      const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
+      const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
+      if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
+        char msg[256];
+        snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of the pair "
+                 "at gap %g R in the field %g A/m along, %g across did not converge (a "
+                 "defect: please report it)", STYLE, g, hp, ht);
+        error->one(FLERR, msg);
       }
-      c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
-    } else {
-      c = (one ? near_tables_[0]
-               : near_tables_[i_first ? p + q * (q + 1) / 2 : q + p * (p + 1) / 2])
-              .correction(r);
     }
+    c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
     double F[3];
     MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
     if (i_first) F[0] = -F[0], F[1] = -F[1], F[2] = -F[2];  // the force on i
-    double *ai6 = &acc_[6 * i], *aj6 = &acc_[6 * j];
-    ai6[0] += F[0], ai6[1] += F[1], ai6[2] += F[2];
-    aj6[0] -= F[0], aj6[1] -= F[1], aj6[2] -= F[2];
-    if (!evflag) continue;
-    ev_tally_xyz(i, j, nlocal, 1, 0.0, 0.0, F[0], F[1], F[2], del[0], del[1], del[2]);
-    if (vflag_global && moment_wanted_) {
-      pvector[0] += del[1] * F[2] - del[2] * F[1];
-      pvector[1] += del[2] * F[0] - del[0] * F[2];
-      pvector[2] += del[0] * F[1] - del[1] * F[0];
+    add_near_pair(i, j, F, del, nlocal);
+  }
+}
+
+// The batch of table t (all if t < 0) through the kernel (NearFieldTable::forces: the force on
+// i of each pair), into the accumulators, emptied.
+void PairMRDipole::flush_near_field(int t)
+{
+  typedef MR::NearPairs P;
+  const int nlocal = atom->nlocal;
+  for (int u = t < 0 ? 0 : t; u < (t < 0 ? (int)near_pairs_.size() : t + 1); ++u) {
+    MR::NearPairs &b = near_pairs_[u];
+    if (!b.n) continue;
+    near_tables_[u].forces(b, near_mutual_);
+    const double *dx = b.col(P::DX), *dy = b.col(P::DY), *dz = b.col(P::DZ);
+    const double *Fx = b.col(P::FX), *Fy = b.col(P::FY), *Fz = b.col(P::FZ);
+    for (int k = 0; k < b.n; ++k) {
+      const double F[3] = {Fx[k], Fy[k], Fz[k]}, del[3] = {dx[k], dy[k], dz[k]};
+      add_near_pair(b.i[k], b.j[k], F, del, nlocal);
     }
+    b.n = 0;
+  }
+}
+
+// F (the force on i of the pair i, j; del = x_i - x_j) into the accumulators, with its virial
+// and moment.
+void PairMRDipole::add_near_pair(int i, int j, const double *F, const double *del, int nlocal)
+{
+  double *ai6 = &acc_[6 * i], *aj6 = &acc_[6 * j];
+  ai6[0] += F[0], ai6[1] += F[1], ai6[2] += F[2];
+  aj6[0] -= F[0], aj6[1] -= F[1], aj6[2] -= F[2];
+  if (!evflag) return;
+  ev_tally_xyz(i, j, nlocal, 1, 0.0, 0.0, F[0], F[1], F[2], del[0], del[1], del[2]);
+  if (vflag_global && moment_wanted_) {
+    pvector[0] += del[1] * F[2] - del[2] * F[1];
+    pvector[1] += del[2] * F[0] - del[0] * F[2];
+    pvector[2] += del[0] * F[1] - del[1] * F[0];
   }
 }
 

@@ -136,6 +136,66 @@ TEST(NearField, SwitchAndClamp)
   }
 }
 
+// The batched kernel (pair mr/dipole's path) against the scalar one: NearFieldTable::forces is
+// correction(|del|) and two_sphere_force with e = del / |del| bit for bit, at gaps from overlap
+// to beyond the range, oblique fields, unequal radii; mutual: the field less half of each
+// partner's dipole field at the other (MR::add_dipole_H with the guard at R_i + R_j), to 1e-13.
+TEST(NearField, BatchedForcesAreTheScalarOnes)
+{
+  const double a1 = 1e-6, a2 = 0.7e-6, sig = a1 + a2, abar = 0.5 * sig, range = 1.0;
+  MR::NearFieldTable t;
+  ASSERT_TRUE(t.build(300.0, a1, a2, range, false));
+  for (bool mutual : {false, true}) {
+    MR::NearPairs b;
+    typedef MR::NearPairs P;
+    unsigned seed = 12345;
+    auto uni = [&seed]() { seed = seed * 1103515245u + 12345u; return (seed >> 8) / 16777216.0; };
+    b.n = 200;
+    for (int k = 0; k < b.n; ++k) {
+      const double g = -0.2 + 1.4 * range * uni(), d = sig + g * abar;  // overlap .. beyond
+      const double th = PI * uni(), ph = 2 * PI * uni();
+      const double e[3] = {std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+      for (int a = 0; a < 3; ++a) {
+        b.col(P::DX + a)[k] = d * e[a];
+        b.col(P::HX + a)[k] = 1e4 * (uni() - 0.3);
+        b.col(P::MSX + a)[k] = 1e-13 * (uni() - 0.5);
+      }
+      b.col(P::SIG)[k] = sig;
+    }
+    const MR::NearPairs in = b;
+    t.forces(b, mutual);
+    int nonzero = 0;
+    for (int k = 0; k < b.n; ++k) {
+      const double del[3] = {in.col(P::DX)[k], in.col(P::DY)[k], in.col(P::DZ)[k]};
+      const double r2 = del[0] * del[0] + del[1] * del[1] + del[2] * del[2], r = std::sqrt(r2);
+      double H[3] = {in.col(P::HX)[k], in.col(P::HY)[k], in.col(P::HZ)[k]}, Hm[3] = {0, 0, 0};
+      if (mutual) {  // m_i + m_j split in any way: the field is linear in the moment
+        const double ms[3] = {in.col(P::MSX)[k], in.col(P::MSY)[k], in.col(P::MSZ)[k]};
+        const double mi[3] = {0.3 * ms[0], 0.3 * ms[1], 0.3 * ms[2]};
+        const double mj[3] = {ms[0] - mi[0], ms[1] - mi[1], ms[2] - mi[2]};
+        const double mdel[3] = {-del[0], -del[1], -del[2]};
+        MR::add_dipole_H(del, r2, mj, sig, Hm);   // of j at i
+        MR::add_dipole_H(mdel, r2, mi, sig, Hm);  // of i at j
+        for (int a = 0; a < 3; ++a) H[a] -= 0.5 * Hm[a];
+      }
+      const MR::PairCoefficients c = t.correction(r);
+      const double ri = 1.0 / r, e[3] = {ri * del[0], ri * del[1], ri * del[2]};  // as the pair's
+      double F[3];
+      MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
+      const double got[3] = {b.col(P::FX)[k], b.col(P::FY)[k], b.col(P::FZ)[k]};
+      const double s = std::fmax(std::fabs(F[0]), std::fmax(std::fabs(F[1]), std::fabs(F[2])));
+      nonzero += s > 0.0;
+      for (int a = 0; a < 3; ++a) {
+        if (mutual)
+          EXPECT_NEAR(got[a], F[a], 1e-13 * s) << k;
+        else
+          EXPECT_EQ(got[a], F[a]) << k;
+      }
+    }
+    EXPECT_GT(nonzero, 100);  // most inside the range
+  }
+}
+
 // The corrected isolated pair is the exact pair: model + correction = kernel, at a node gap
 // too (the nodes are the kernel's values to its tolerance).
 TEST(NearField, ModelPlusCorrectionIsExact)
