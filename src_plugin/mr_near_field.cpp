@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "mr_constants.h"
+#include "mr_simd.h"
 #include "mr_two_sphere.h"
 
 namespace MR {
@@ -170,6 +171,86 @@ bool NearFieldTable::build(double chi, double a1, double a2, double range, bool 
     g_[3 * k + 2] = (r.X - m.X) * s;
   }
   return true;
+}
+
+namespace {
+
+// NearFieldTable::forces' gathers: per pair the coefficients from the node block node[k] with
+// its weights, scaled and tapered (interpolated()'s sums written out, the same order; a
+// function of its own: in forces' body GCC 12 does not vectorize it)
+MR_SIMD_CLONES void table_rows(int n, const int *__restrict__ node, const double *__restrict__ G,
+                               const double *__restrict__ w0, const double *__restrict__ w1,
+                               const double *__restrict__ w2, const double *__restrict__ w3,
+                               const double *__restrict__ scale, const double *__restrict__ tw,
+                               double *__restrict__ Fa, double *__restrict__ Ft,
+                               double *__restrict__ X)
+{
+  for (int k = 0; k < n; ++k) {
+    const int q = 3 * (node[k] - 1);  // an index, not a pointer: GCC 12 gathers only so
+    Fa[k] = scale[k] * (w0[k] * G[q] + w1[k] * G[q + 3] + w2[k] * G[q + 6] + w3[k] * G[q + 9]) *
+            tw[k];
+    Ft[k] = scale[k] * (w0[k] * G[q + 1] + w1[k] * G[q + 4] + w2[k] * G[q + 7] +
+                        w3[k] * G[q + 10]) * tw[k];
+    X[k] = scale[k] * (w0[k] * G[q + 2] + w1[k] * G[q + 5] + w2[k] * G[q + 8] +
+                       w3[k] * G[q + 11]) * tw[k];
+  }
+}
+
+}  // namespace
+
+MR_SIMD_CLONES void NearFieldTable::forces(NearPairs &b, bool mutual) const
+{
+  typedef NearPairs P;
+  const int n = b.n;
+  const double *__restrict__ dx = b.col(P::DX), *__restrict__ dy = b.col(P::DY);
+  const double *__restrict__ dz = b.col(P::DZ);
+  double *__restrict__ Hx = b.col(P::HX), *__restrict__ Hy = b.col(P::HY);
+  double *__restrict__ Hz = b.col(P::HZ);
+  double *__restrict__ rinv = b.col(P::RINV), *__restrict__ taper = b.col(P::TAPER);
+  double *__restrict__ scale = b.col(P::SCALE), *__restrict__ w0 = b.col(P::W0);
+  double *__restrict__ w1 = b.col(P::W1), *__restrict__ w2 = b.col(P::W2);
+  double *__restrict__ w3 = b.col(P::W3), *__restrict__ Fa = b.col(P::FA);
+  double *__restrict__ Ft = b.col(P::FT), *__restrict__ X = b.col(P::XX);
+  double *__restrict__ Fx = b.col(P::FX), *__restrict__ Fy = b.col(P::FY);
+  double *__restrict__ Fz = b.col(P::FZ);
+  int *__restrict__ node = &b.node[0];
+  if (mutual) {  // less half of j's field at i and of i's at j: the field of m_i + m_j
+    const double *__restrict__ sg = b.col(P::SIG), *__restrict__ msx = b.col(P::MSX);
+    const double *__restrict__ msy = b.col(P::MSY), *__restrict__ msz = b.col(P::MSZ);
+    for (int k = 0; k < n; ++k) {
+      const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+      const double r = std::sqrt(r2);
+      const double reval = r > sg[k] ? r : sg[k];
+      const double pre = 0.5 / (4.0 * PI * reval * reval * reval);
+      const double me = 3.0 * (msx[k] * dx[k] + msy[k] * dy[k] + msz[k] * dz[k]) / r2;
+      Hx[k] -= pre * (me * dx[k] - msx[k]);
+      Hy[k] -= pre * (me * dy[k] - msy[k]);
+      Hz[k] -= pre * (me * dz[k] - msz[k]);
+    }
+  }
+  // the distance, the taper (t: smoothstep below) and the clamped gap (in scale); the node
+  // block and its weights; 1 / r: passes that vectorize (GCC 12)
+  for (int k = 0; k < n; ++k) {
+    const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
+    rinv[k] = r;
+    taper[k] = near_field_taper_t((r - a1_ - a2_) * inv_abar_, range_);
+    scale[k] = clamped_gap(r);
+  }
+  for (int k = 0; k < n; ++k) {
+    double w[4];
+    locate(scale[k], node[k], w, scale[k]);
+    w0[k] = w[0], w1[k] = w[1], w2[k] = w[2], w3[k] = w[3];
+  }
+  for (int k = 0; k < n; ++k) rinv[k] = 1.0 / rinv[k];
+  for (int k = 0; k < n; ++k) taper[k] = near_field_smoothstep(taper[k]);
+  table_rows(n, node, &g_[0], w0, w1, w2, w3, scale, taper, Fa, Ft, X);
+  for (int k = 0; k < n; ++k) {  // the force
+    const double e[3] = {rinv[k] * dx[k], rinv[k] * dy[k], rinv[k] * dz[k]};
+    const double H[3] = {Hx[k], Hy[k], Hz[k]};
+    double F[3];
+    two_sphere_force(Fa[k], Ft[k], X[k], e, H, F);
+    Fx[k] = F[0], Fy[k] = F[1], Fz[k] = F[2];
+  }
 }
 
 }  // namespace MR

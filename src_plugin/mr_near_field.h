@@ -19,6 +19,10 @@
 #include <cstring>
 #include <vector>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "mr_constants.h"
 #include "mr_magnetization.h"
 #include "mr_two_sphere.h"
@@ -106,6 +110,36 @@ inline double near_field_taper(double g, double range)
   return near_field_smoothstep(near_field_taper_t(g, range));
 }
 
+// The partners k < n (columns del = dx, dy, dz, sig) with |del|^2 < r2c sig^2 and keep != 0:
+// their indices into nk (room for n + 1), in order; returns the count. Branch free; with SSE2
+// two at a time (movemask: the first set lane, then the second), the rest one at a time.
+inline int near_field_select(int n, const double *__restrict__ dx, const double *__restrict__ dy,
+                             const double *__restrict__ dz, const double *__restrict__ sg,
+                             const double *__restrict__ keep, double r2c, int *__restrict__ nk)
+{
+  int nn = 0, k = 0;
+#ifdef __SSE2__
+  const __m128d c = _mm_set1_pd(r2c), zero = _mm_setzero_pd();
+  for (; k + 1 < n; k += 2) {
+    const __m128d x = _mm_loadu_pd(dx + k), y = _mm_loadu_pd(dy + k), z = _mm_loadu_pd(dz + k);
+    const __m128d s = _mm_loadu_pd(sg + k);
+    const __m128d r2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y)), _mm_mul_pd(z, z));
+    const __m128d in = _mm_and_pd(_mm_cmplt_pd(r2, _mm_mul_pd(c, _mm_mul_pd(s, s))),
+                                  _mm_cmpneq_pd(_mm_loadu_pd(keep + k), zero));
+    const int m = _mm_movemask_pd(in);
+    nk[nn] = k + (m == 2);
+    nk[nn + 1] = k + 1;
+    nn += (m & 1) + (m >> 1);
+  }
+#endif
+  for (; k < n; ++k) {
+    const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+    nk[nn] = k;
+    nn += (r2 < r2c * (sg[k] * sg[k])) & (keep[k] != 0.0);
+  }
+  return nn;
+}
+
 // The close pairs of one table gathered for NearFieldTable::forces (pair mr/dipole's
 // near_field two_sphere: the correction of a whole evaluation's close pairs in batches):
 // per pair the rows i, j, del = x_i - x_j, sig = R_i + R_j, the pair's field H (mode local:
@@ -160,7 +194,7 @@ class NearFieldTable {
   {
     int k;
     double w[4], scale;
-    locate(d, k, w, scale);
+    locate(clamped_gap(d), k, w, scale);
     PairCoefficients out;
     out.Fa = scale * combine(k, w, 0);
     out.Ft = scale * combine(k, w, 1);
@@ -170,9 +204,9 @@ class NearFieldTable {
   // The tapered correction's force on atom i of each of the b.n pairs of b (the table's
   // radii; del = x_i - x_j, e = del / |del|): F = two_sphere_force(correction(|del|), e, H),
   // with H less the guard's mutual part (mutual: mode local; as pair mr/dipole's) first.
-  // Bit for bit correction() and two_sphere_force per pair, in passes of independent pairs
-  // (branch free: the arithmetic vectorizes, the table's loads overlap). Inline: compiled
-  // with the pair's options.
+  // correction() and two_sphere_force per pair (bit for bit without FMA), in passes of
+  // independent pairs (branch free: the arithmetic vectorizes, the table's loads become
+  // gathers) in SIMD clones (mr_simd.h: AVX-512, AVX2 with FMA, the baseline).
   void forces(NearPairs &b, bool mutual) const;
   double a1() const { return a1_; }
   double a2() const { return a2_; }
@@ -180,13 +214,17 @@ class NearFieldTable {
   int nodes() const { return n_; }
 
  private:
-  // interpolated's first part, branch free (forces' vectorized pass): the node block k (nodes
-  // k-1 .. k+2), its four-point Lagrange weights in ln(g) and the scale mu0 abar^2 / (d/abar)^4
-  // at centre distance d, the gap clamped at GAP_MIN abar (contact, overlap and NaN)
-  void locate(double d, int &k, double *w, double &scale) const
+  // interpolated's first part, branch free (forces' vectorized passes): the gap over abar at
+  // centre distance d clamped at GAP_MIN (contact, overlap and NaN), then at that gap g the
+  // node block k (nodes k-1 .. k+2), its four-point Lagrange weights in ln(g) and the scale
+  // mu0 abar^2 / (d/abar)^4 (two functions: in one loop GCC 12 branches on the clamp)
+  double clamped_gap(double d) const
   {
-    double g = (d - a1_ - a2_) * inv_abar_;
-    g = g > GAP_MIN ? g : GAP_MIN;
+    const double g = (d - a1_ - a2_) * inv_abar_;
+    return g > GAP_MIN ? g : GAP_MIN;
+  }
+  void locate(double g, int &k, double *w, double &scale) const
+  {
     const double s = (near_field_ln(g) - u0_) * inv_du_;  // >= 0
     const int hi = n_ - 3;
     k = (int)s;
@@ -212,59 +250,6 @@ class NearFieldTable {
   int n_;
   std::vector<double> g_;     // 3 per node: (exact - model) / (mu0 abar^2) * (d / abar)^4
 };
-
-__attribute__((noinline)) inline void NearFieldTable::forces(NearPairs &b, bool mutual) const
-{
-  typedef NearPairs P;
-  const int n = b.n;
-  const double *__restrict__ dx = b.col(P::DX), *__restrict__ dy = b.col(P::DY);
-  const double *__restrict__ dz = b.col(P::DZ);
-  double *__restrict__ Hx = b.col(P::HX), *__restrict__ Hy = b.col(P::HY);
-  double *__restrict__ Hz = b.col(P::HZ);
-  double *__restrict__ rinv = b.col(P::RINV), *__restrict__ taper = b.col(P::TAPER);
-  double *__restrict__ scale = b.col(P::SCALE), *__restrict__ w0 = b.col(P::W0);
-  double *__restrict__ w1 = b.col(P::W1), *__restrict__ w2 = b.col(P::W2);
-  double *__restrict__ w3 = b.col(P::W3), *__restrict__ Fa = b.col(P::FA);
-  double *__restrict__ Ft = b.col(P::FT), *__restrict__ X = b.col(P::XX);
-  double *__restrict__ Fx = b.col(P::FX), *__restrict__ Fy = b.col(P::FY);
-  double *__restrict__ Fz = b.col(P::FZ);
-  int *__restrict__ node = &b.node[0];
-  if (mutual) {  // less half of j's field at i and of i's at j: the field of m_i + m_j
-    const double *__restrict__ sg = b.col(P::SIG), *__restrict__ msx = b.col(P::MSX);
-    const double *__restrict__ msy = b.col(P::MSY), *__restrict__ msz = b.col(P::MSZ);
-    for (int k = 0; k < n; ++k) {
-      const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-      const double r = std::sqrt(r2);
-      const double reval = r > sg[k] ? r : sg[k];
-      const double pre = 0.5 / (4.0 * PI * reval * reval * reval);
-      const double me = 3.0 * (msx[k] * dx[k] + msy[k] * dy[k] + msz[k] * dz[k]) / r2;
-      Hx[k] -= pre * (me * dx[k] - msx[k]);
-      Hy[k] -= pre * (me * dy[k] - msy[k]);
-      Hz[k] -= pre * (me * dz[k] - msz[k]);
-    }
-  }
-  for (int k = 0; k < n; ++k) {  // the distance, the taper, the node block and its weights
-    const double r = std::sqrt(dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]);
-    rinv[k] = 1.0 / r;
-    taper[k] = near_field_taper_t((r - a1_ - a2_) * inv_abar_, range_);  // t: smoothstep below
-    double w[4];
-    locate(r, node[k], w, scale[k]);
-    w0[k] = w[0], w1[k] = w[1], w2[k] = w[2], w3[k] = w[3];
-  }
-  for (int k = 0; k < n; ++k) {  // the table's rows (indexed loads)
-    const double w[4] = {w0[k], w1[k], w2[k], w3[k]}, tw = near_field_smoothstep(taper[k]);
-    Fa[k] = scale[k] * combine(node[k], w, 0) * tw;
-    Ft[k] = scale[k] * combine(node[k], w, 1) * tw;
-    X[k] = scale[k] * combine(node[k], w, 2) * tw;
-  }
-  for (int k = 0; k < n; ++k) {  // the force
-    const double e[3] = {rinv[k] * dx[k], rinv[k] * dy[k], rinv[k] * dz[k]};
-    const double H[3] = {Hx[k], Hy[k], Hz[k]};
-    double F[3];
-    two_sphere_force(Fa[k], Ft[k], X[k], e, H, F);
-    Fx[k] = F[0], Fy[k] = F[1], Fz[k] = F[2];
-  }
-}
 
 }  // namespace MR
 

@@ -86,7 +86,6 @@ class PairMRDipole : public Pair {
   std::vector<MR::NearFieldTable> near_tables_;
   std::vector<double> near_inv_alpha_;  // 1 / (4 pi R^3 beta) per radius
   std::vector<int> near_k_;              // one atom's near partners (columns of batch_)
-  std::vector<double> near_flag_;        //   and whether each gathered partner is one
   std::vector<MR::NearPairs> near_pairs_;  // two_sphere: the close pairs, a batch per table
   std::vector<int> near_idx_;            // per atom: its radius' index (-1: no moment)
   std::vector<double> near_H_;           // per atom: m / alpha, the field that magnetized it

@@ -286,40 +286,35 @@ void PairMRDipole::add_near_field(int i, int n)
   const bool one = near_tables_.size() == 1;
   // the near partners, compacted without branches (a quarter of the gathered ones in a dense
   // suspension: a branch per partner mispredicts); aligned moments (mode external) have the
-  // column m.h, zero for an atom without moment, which the aligned gather keeps
-  near_k_.resize(n > 0 ? n : 1);
-  near_flag_.resize(n > 0 ? n : 1);
-  double *__restrict__ flag = &near_flag_[0];
-  const double r2c = reach * reach;
-  // aligned: a partner without moment has m.h = 0 (mx is 1 elsewhere: the general gather
-  // keeps only atoms with a moment)
-  const double *__restrict__ keep = aligned_ ? mx : sg;
-  for (int k = 0; k < n; ++k) {  // vectorized (all doubles)
-    const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double in = r2 < r2c * (sg[k] * sg[k]) ? 1.0 : 0.0;
-    flag[k] = keep[k] != 0.0 ? in : 0.0;
-  }
-  int nn = 0;
-  for (int k = 0; k < n; ++k) {
-    near_k_[nn] = k;
-    nn += flag[k] != 0.0;
-  }
+  // column m.h, zero for an atom without moment, which the aligned gather keeps (mx is 1
+  // elsewhere: the general gather keeps only atoms with a moment)
+  near_k_.resize(n + 1);
+  const int nn = MR::near_field_select(n, dx, dy, dz, sg, aligned_ ? mx : sg, reach * reach,
+                                       &near_k_[0]);
   if (set_.near_field != MR::DipoleSettings::NEAR_TABLE) {  // two_sphere: into the batches
     typedef MR::NearPairs P;
-    for (int kk = 0; kk < nn; ++kk) {
-      const int k = near_k_[kk], j = bj[k], q = near_idx_[j];
-      const int t = one ? 0 : (p <= q ? p + q * (q + 1) / 2 : q + p * (p + 1) / 2);
+    for (int kk = 0; kk < nn;) {  // runs of pairs of one batch (one table: all), no call inside
+      const int q0 = near_idx_[bj[near_k_[kk]]];
+      const int t = one ? 0 : (p <= q0 ? p + q0 * (q0 + 1) / 2 : q0 + p * (p + 1) / 2);
       MR::NearPairs &b = near_pairs_[t];
-      const int m = b.n;
-      const double *Hj = &near_H_[3 * j], *mj = &ms_[4 * j];
-      b.i[m] = i, b.j[m] = j;
-      b.col(P::DX)[m] = dx[k], b.col(P::DY)[m] = dy[k], b.col(P::DZ)[m] = dz[k];
-      b.col(P::SIG)[m] = sg[k];
-      b.col(P::HX)[m] = 0.5 * (Hi[0] + Hj[0]), b.col(P::HY)[m] = 0.5 * (Hi[1] + Hj[1]);
-      b.col(P::HZ)[m] = 0.5 * (Hi[2] + Hj[2]);
-      b.col(P::MSX)[m] = mi[0] + mj[0], b.col(P::MSY)[m] = mi[1] + mj[1];
-      b.col(P::MSZ)[m] = mi[2] + mj[2];
-      if (++b.n == P::CAP) flush_near_field(t);
+      if (b.n == P::CAP) flush_near_field(t);
+      const int end = one ? std::min(nn, kk + P::CAP - b.n) : kk + 1;
+      int m = b.n;
+      double *__restrict__ c = b.col(0);
+      int *__restrict__ bi = &b.i[0], *__restrict__ bjj = &b.j[0];
+      for (; kk < end; ++kk, ++m) {
+        const int k = near_k_[kk], j = bj[k];
+        const double *Hj = &near_H_[3 * j], *mj = &ms_[4 * j];
+        bi[m] = i, bjj[m] = j;
+        c[P::DX * P::CAP + m] = dx[k], c[P::DY * P::CAP + m] = dy[k];
+        c[P::DZ * P::CAP + m] = dz[k], c[P::SIG * P::CAP + m] = sg[k];
+        c[P::HX * P::CAP + m] = 0.5 * (Hi[0] + Hj[0]);
+        c[P::HY * P::CAP + m] = 0.5 * (Hi[1] + Hj[1]);
+        c[P::HZ * P::CAP + m] = 0.5 * (Hi[2] + Hj[2]);
+        c[P::MSX * P::CAP + m] = mi[0] + mj[0], c[P::MSY * P::CAP + m] = mi[1] + mj[1];
+        c[P::MSZ * P::CAP + m] = mi[2] + mj[2];
+      }
+      b.n = m;
     }
     return;
   }

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "mr_constants.h"
 #include "mr_dipole.h"
@@ -137,9 +138,10 @@ TEST(NearField, SwitchAndClamp)
 }
 
 // The batched kernel (pair mr/dipole's path) against the scalar one: NearFieldTable::forces is
-// correction(|del|) and two_sphere_force with e = del / |del| bit for bit, at gaps from overlap
-// to beyond the range, oblique fields, unequal radii; mutual: the field less half of each
-// partner's dipole field at the other (MR::add_dipole_H with the guard at R_i + R_j), to 1e-13.
+// correction(|del|) and two_sphere_force with e = del / |del| (bit for bit without FMA; its
+// SIMD clones contract: to 1e-13 of (|Fa| + |Ft| + |X|) |H|^2), at gaps from overlap to beyond
+// the range, oblique fields, unequal radii; mutual: the field less half of each partner's
+// dipole field at the other (MR::add_dipole_H with the guard at R_i + R_j).
 TEST(NearField, BatchedForcesAreTheScalarOnes)
 {
   const double a1 = 1e-6, a2 = 0.7e-6, sig = a1 + a2, abar = 0.5 * sig, range = 1.0;
@@ -183,16 +185,36 @@ TEST(NearField, BatchedForcesAreTheScalarOnes)
       double F[3];
       MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
       const double got[3] = {b.col(P::FX)[k], b.col(P::FY)[k], b.col(P::FZ)[k]};
-      const double s = std::fmax(std::fabs(F[0]), std::fmax(std::fabs(F[1]), std::fabs(F[2])));
+      const double s = (std::fabs(c.Fa) + std::fabs(c.Ft) + std::fabs(c.X)) *
+                       (H[0] * H[0] + H[1] * H[1] + H[2] * H[2]);
       nonzero += s > 0.0;
-      for (int a = 0; a < 3; ++a) {
-        if (mutual)
-          EXPECT_NEAR(got[a], F[a], 1e-13 * s) << k;
-        else
-          EXPECT_EQ(got[a], F[a]) << k;
-      }
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(got[a], F[a], 1e-13 * s) << k;
     }
     EXPECT_GT(nonzero, 100);  // most inside the range
+  }
+}
+
+// The selection of the close partners: the indices, in order, of those inside r2c sig^2 with
+// keep != 0, for every length (odd and even: the SSE2 pairs and the tail) and every pattern
+// of the lanes.
+TEST(NearField, SelectKeepsTheClosePartnersInOrder)
+{
+  unsigned seed = 777;
+  auto uni = [&seed]() { seed = seed * 1103515245u + 12345u; return (seed >> 8) / 16777216.0; };
+  for (int n = 0; n < 40; ++n) {
+    std::vector<double> dx(n), dy(n), dz(n), sg(n), keep(n);
+    std::vector<int> want, got(n + 1);
+    const double r2c = 1.5 * 1.5;
+    for (int k = 0; k < n; ++k) {
+      dx[k] = 3 * uni() - 1.5, dy[k] = 3 * uni() - 1.5, dz[k] = uni() - 0.5, sg[k] = 0.5 + uni();
+      keep[k] = uni() < 0.2 ? 0.0 : 1.0;
+      const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
+      if (r2 < r2c * (sg[k] * sg[k]) && keep[k] != 0.0) want.push_back(k);
+    }
+    const int nn = MR::near_field_select(n, dx.data(), dy.data(), dz.data(), sg.data(),
+                                         keep.data(), r2c, got.data());
+    ASSERT_EQ(nn, (int)want.size()) << n;
+    for (int k = 0; k < nn; ++k) EXPECT_EQ(got[k], want[k]) << n;
   }
 }
 
