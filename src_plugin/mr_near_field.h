@@ -143,8 +143,8 @@ inline int near_field_select(int n, const double *__restrict__ dx, const double 
 // The close pairs of one table gathered for NearFieldTable::forces (pair mr/dipole's
 // near_field two_sphere: the correction of a whole evaluation's close pairs in batches):
 // per pair the rows i, j, del = x_i - x_j, sig = R_i + R_j, the pair's field H (mode local:
-// before the guard's mutual part, which forces takes off with MS = m_i + m_j), the kernel's
-// scratch and the force F on i.
+// before the guard's mutual part, which forces takes off with MS = m_i + m_j, filled in that
+// mode only), the kernel's scratch and the force F on i.
 class NearPairs {
  public:
   enum { DX, DY, DZ, SIG, HX, HY, HZ, MSX, MSY, MSZ, RINV, TAPER, SCALE, W0, W1, W2, W3,

@@ -304,13 +304,15 @@ void PairMRDipole::add_near_field(int i, int n)
       int *__restrict__ bi = &b.i[0], *__restrict__ bjj = &b.j[0];
       for (; kk < end; ++kk, ++m) {
         const int k = near_k_[kk], j = bj[k];
-        const double *Hj = &near_H_[3 * j], *mj = &ms_[4 * j];
+        const double *Hj = &near_H_[3 * j];
         bi[m] = i, bjj[m] = j;
         c[P::DX * P::CAP + m] = dx[k], c[P::DY * P::CAP + m] = dy[k];
         c[P::DZ * P::CAP + m] = dz[k], c[P::SIG * P::CAP + m] = sg[k];
         c[P::HX * P::CAP + m] = 0.5 * (Hi[0] + Hj[0]);
         c[P::HY * P::CAP + m] = 0.5 * (Hi[1] + Hj[1]);
         c[P::HZ * P::CAP + m] = 0.5 * (Hi[2] + Hj[2]);
+        if (!near_mutual_) continue;  // mode local: m_i + m_j (a load less in mode external)
+        const double *mj = &ms_[4 * j];
         c[P::MSX * P::CAP + m] = mi[0] + mj[0], c[P::MSY * P::CAP + m] = mi[1] + mj[1];
         c[P::MSZ * P::CAP + m] = mi[2] + mj[2];
       }
