@@ -288,7 +288,7 @@ void PairMRDipole::add_near_field(int i, int n)
   // suspension: a branch per partner mispredicts); aligned moments (mode external) have the
   // column m.h, zero for an atom without moment, which the aligned gather keeps (mx is 1
   // elsewhere: the general gather keeps only atoms with a moment)
-  near_k_.resize(n + 1);
+  if ((int)near_k_.size() < n + 1) near_k_.resize(n + 1);
   const int nn = MR::near_field_select(n, dx, dy, dz, sg, aligned_ ? mx : sg, reach * reach,
                                        &near_k_[0]);
   if (set_.near_field != MR::DipoleSettings::NEAR_TABLE) {  // two_sphere: into the batches
