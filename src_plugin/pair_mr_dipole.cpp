@@ -350,6 +350,7 @@ void PairMRDipole::evaluate(const double *h)
     for (size_t k = 0; k < near_fi_.size(); k += 3)  // the near field's, in the pairs' order
       ai[0] += near_fi_[k], ai[1] += near_fi_[k + 1], ai[2] += near_fi_[k + 2];
   }
+  if (set_.near_field != MR::DipoleSettings::NEAR_NONE && !halo_) flush_near_field();
   if (h) MR::rotate_torques(h, atom->nlocal + atom->nghost, &acc_[0]);
 }
 

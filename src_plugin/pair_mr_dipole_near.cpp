@@ -254,6 +254,7 @@ void PairMRDipole::prepare_near_field()
     }
     return;
   }
+  near_pairs_.resize(near_tables_.size());  // two_sphere: a batch per table
   for (int k = 0; k < nall; ++k) {
     const double *xk = &xs_[4 * k], *mk = &ms_[4 * k];
     if (mk[3] == 0.0 || near_tables_.empty()) {
@@ -268,11 +269,12 @@ void PairMRDipole::prepare_near_field()
 
 // The correction of the gathered partners of i (add_batch, LIGGGHTS' list: rows are atom
 // indices, each pair once) closer than near_range (R_i + R_j)/2 in gap, into acc_ (forces
-// only: linear isotropic spheres feel no torque about their centres; i's into near_fi_,
+// only: linear isotropic spheres feel no torque about their centres; table: i's into near_fi_,
 // which evaluate adds to i's row after all its point-dipole terms), with its virial and
 // moment tallied as the point-dipole terms are. The field of the pair, without each other's
 // part: the mean of H_k (prepare_near_field) less, in mode local, the partner's dipole field
-// at k.
+// at k. two_sphere: the close pairs go into the batch of their table (near_pairs_), whose
+// forces flush_near_field evaluates together, when full and at the end of the evaluation.
 void PairMRDipole::add_near_field(int i, int n)
 {
   typedef MR::DipoleFields B;
@@ -285,30 +287,46 @@ void PairMRDipole::add_near_field(int i, int n)
   const double *mi = &ms_[4 * i], *Hi = &near_H_[3 * i];
   const int nlocal = atom->nlocal;
   const bool one = near_tables_.size() == 1;
-  const bool fe = set_.near_field == MR::DipoleSettings::NEAR_TABLE;
   // the near partners, compacted without branches (a quarter of the gathered ones in a dense
   // suspension: a branch per partner mispredicts); aligned moments (mode external) have the
-  // column m.h, zero for an atom without moment, which the aligned gather keeps
-  near_k_.resize(n > 0 ? n : 1);
-  near_flag_.resize(n > 0 ? n : 1);
-  double *__restrict__ flag = &near_flag_[0];
-  const double r2c = reach * reach;
-  // aligned: a partner without moment has m.h = 0 (mx is 1 elsewhere: the general gather
-  // keeps only atoms with a moment)
-  const double *__restrict__ keep = aligned_ ? mx : sg;
-  for (int k = 0; k < n; ++k) {  // vectorized (all doubles)
-    const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k];
-    const double in = r2 < r2c * (sg[k] * sg[k]) ? 1.0 : 0.0;
-    flag[k] = keep[k] != 0.0 ? in : 0.0;
+  // column m.h, zero for an atom without moment, which the aligned gather keeps (mx is 1
+  // elsewhere: the general gather keeps only atoms with a moment)
+  if ((int)near_k_.size() < n + 1) near_k_.resize(n + 1);
+  const int nn = MR::near_field_select(n, dx, dy, dz, sg, aligned_ ? mx : sg, reach * reach,
+                                       &near_k_[0]);
+  if (set_.near_field != MR::DipoleSettings::NEAR_TABLE) {  // two_sphere: into the batches
+    typedef MR::NearPairs P;
+    for (int kk = 0; kk < nn;) {  // runs of pairs of one batch (one table: all), no call inside
+      const int q0 = near_idx_[bj[near_k_[kk]]];
+      const int t = one ? 0 : (p <= q0 ? p + q0 * (q0 + 1) / 2 : q0 + p * (p + 1) / 2);
+      MR::NearPairs &b = near_pairs_[t];
+      if (b.n == P::CAP) flush_near_field(t);
+      const int end = one ? std::min(nn, kk + P::CAP - b.n) : kk + 1;
+      int m = b.n;
+      double *__restrict__ c = b.col(0);
+      int *__restrict__ bi = &b.i[0], *__restrict__ bjj = &b.j[0];
+      for (; kk < end; ++kk, ++m) {
+        const int k = near_k_[kk], j = bj[k];
+        const double *Hj = &near_H_[3 * j];
+        bi[m] = i, bjj[m] = j;
+        c[P::DX * P::CAP + m] = dx[k], c[P::DY * P::CAP + m] = dy[k];
+        c[P::DZ * P::CAP + m] = dz[k], c[P::SIG * P::CAP + m] = sg[k];
+        c[P::HX * P::CAP + m] = 0.5 * (Hi[0] + Hj[0]);
+        c[P::HY * P::CAP + m] = 0.5 * (Hi[1] + Hj[1]);
+        c[P::HZ * P::CAP + m] = 0.5 * (Hi[2] + Hj[2]);
+        if (!near_mutual_) continue;  // mode local: m_i + m_j (a load less in mode external)
+        const double *mj = &ms_[4 * j];
+        c[P::MSX * P::CAP + m] = mi[0] + mj[0], c[P::MSY * P::CAP + m] = mi[1] + mj[1];
+        c[P::MSZ * P::CAP + m] = mi[2] + mj[2];
+      }
+      b.n = m;
+    }
+    return;
   }
-  int nn = 0;
-  for (int k = 0; k < n; ++k) {
-    near_k_[nn] = k;
-    nn += flag[k] != 0.0;
-  }
-  for (int kk = 0; kk < nn; ++kk) {
+  for (int kk = 0; kk < nn; ++kk) {  // near_field table
     const int k = near_k_[kk], j = bj[k];
     const int q = near_idx_[j];
+    if (q < 0) continue;
     const double del[3] = {dx[k], dy[k], dz[k]}, sig = sg[k];
     const double r2 = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
     const double r = std::sqrt(r2);
@@ -328,51 +346,78 @@ void PairMRDipole::add_near_field(int i, int n)
     }
     const double s = i_first ? -1.0 / r : 1.0 / r;  // e = (x_2 - x_1) / r; F2 on sphere 2
     const double e[3] = {s * del[0], s * del[1], s * del[2]};
-    MR::PairCoefficients c;
-    if (fe) {  // w [F_table - F_model], F_model the isolated pair's point dipoles in H
-      if (q < 0) continue;
-      const double g = (r - 2.0 * near_R_) / near_R_;
-      const double w = MR::near_field_taper(g, set_.near_range);
-      if (w == 0.0) continue;
-      const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
-      c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
-      // the model at the table's clamped gap too: contact and overlap get the correction of
-      // the smallest gap, bounded (as two_sphere's)
-      const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
-      MR::PairCoefficients m;
-      if (!near_mutual_) {  // mode external: the moments |m_k| / |H| H
-        m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
-      } else {  // mode local: the two mutually induced dipoles of the fixes' curve in H
-        const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
-        const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
-        const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
-        if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
-          char msg[256];
-          snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of the pair "
-                   "at gap %g R in the field %g A/m along, %g across did not converge (a "
-                   "defect: please report it)", STYLE, g, hp, ht);
-          error->one(FLERR, msg);
-        }
+    // w [F_table - F_model], F_model the isolated pair's point dipoles in H
+    const double g = (r - 2.0 * near_R_) / near_R_;
+    const double w = MR::near_field_taper(g, set_.near_range);
+    if (w == 0.0) continue;
+    const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
+    MR::PairCoefficients c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
+    // the model at the table's clamped gap too: contact and overlap get the correction of
+    // the smallest gap, bounded (as two_sphere's)
+    const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
+    MR::PairCoefficients m;
+    if (!near_mutual_) {  // mode external: the moments |m_k| / |H| H
+      m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
+    } else {  // mode local: the two mutually induced dipoles of the fixes' curve in H
+      const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
+      const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
+      const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
+      if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
+        char msg[256];
+        snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of the pair "
+                 "at gap %g R in the field %g A/m along, %g across did not converge (a "
+                 "defect: please report it)", STYLE, g, hp, ht);
+        error->one(FLERR, msg);
       }
-      c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
-    } else {
-      c = (one ? near_tables_[0]
-               : near_tables_[i_first ? p + q * (q + 1) / 2 : q + p * (p + 1) / 2])
-              .correction(r);
     }
+    c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
     double F[3];
     MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
     if (i_first) F[0] = -F[0], F[1] = -F[1], F[2] = -F[2];  // the force on i
-    double *aj6 = &acc_[6 * j];  // i's share after its point dipoles' (evaluate)
-    near_fi_.push_back(F[0]), near_fi_.push_back(F[1]), near_fi_.push_back(F[2]);
-    aj6[0] -= F[0], aj6[1] -= F[1], aj6[2] -= F[2];
-    if (!evflag) continue;
-    ev_tally_xyz(i, j, nlocal, 1, 0.0, 0.0, F[0], F[1], F[2], del[0], del[1], del[2]);
-    if (vflag_global && moment_wanted_) {
-      pvector[0] += del[1] * F[2] - del[2] * F[1];
-      pvector[1] += del[2] * F[0] - del[0] * F[2];
-      pvector[2] += del[0] * F[1] - del[1] * F[0];
+    add_near_pair(i, j, F, del, nlocal, true);  // i's share after its point dipoles'
+  }
+}
+
+// The batch of table t (all if t < 0) through the kernel (NearFieldTable::forces: the force on
+// i of each pair), into the accumulators, emptied.
+void PairMRDipole::flush_near_field(int t)
+{
+  typedef MR::NearPairs P;
+  const int nlocal = atom->nlocal;
+  for (int u = t < 0 ? 0 : t; u < (t < 0 ? (int)near_pairs_.size() : t + 1); ++u) {
+    MR::NearPairs &b = near_pairs_[u];
+    if (!b.n) continue;
+    near_tables_[u].forces(b, near_mutual_);
+    const double *dx = b.col(P::DX), *dy = b.col(P::DY), *dz = b.col(P::DZ);
+    const double *Fx = b.col(P::FX), *Fy = b.col(P::FY), *Fz = b.col(P::FZ);
+    for (int k = 0; k < b.n; ++k) {
+      const double F[3] = {Fx[k], Fy[k], Fz[k]}, del[3] = {dx[k], dy[k], dz[k]};
+      add_near_pair(b.i[k], b.j[k], F, del, nlocal, false);
     }
+    b.n = 0;
+  }
+}
+
+// F (the force on i of the pair i, j; del = x_i - x_j) into the accumulators, with its virial
+// and moment; i_later: i's share into near_fi_, which evaluate adds to i's row after all its
+// point-dipole terms (the order of i's sums as before the batched loop)
+void PairMRDipole::add_near_pair(int i, int j, const double *F, const double *del, int nlocal,
+                                 bool i_later)
+{
+  double *aj6 = &acc_[6 * j];
+  if (i_later) {
+    near_fi_.push_back(F[0]), near_fi_.push_back(F[1]), near_fi_.push_back(F[2]);
+  } else {
+    double *ai6 = &acc_[6 * i];
+    ai6[0] += F[0], ai6[1] += F[1], ai6[2] += F[2];
+  }
+  aj6[0] -= F[0], aj6[1] -= F[1], aj6[2] -= F[2];
+  if (!evflag) return;
+  ev_tally_xyz(i, j, nlocal, 1, 0.0, 0.0, F[0], F[1], F[2], del[0], del[1], del[2]);
+  if (vflag_global && moment_wanted_) {
+    pvector[0] += del[1] * F[2] - del[2] * F[1];
+    pvector[1] += del[2] * F[0] - del[0] * F[2];
+    pvector[2] += del[0] * F[1] - del[1] * F[0];
   }
 }
 
