@@ -9,7 +9,10 @@ kept part spans a strain of at least :data:`MIN_STEADY_STRAIN` (2: a chain struc
 breaks and reforms every ~0.5 strain has been sampled several times). The line is the
 project's one fit (mrpost.rheology.bingham_fit, Birge-scaled errors); it is accepted as
 Bingham-like when its chi^2 is plausible (p >= :data:`P_BINGHAM`); otherwise the status says
-so and tau_y is the intercept all the same.
+so and tau_y is the intercept all the same. A resolved negative slope (the stress falls with the
+rate: the structure of the lower rate breaks more at the higher) has no Bingham intercept: its
+extrapolation to rate 0 would exceed every measured stress; tau_y is then the lowest rate's
+stress, the low-Mason end (status `thinning`).
 """
 import math
 from dataclasses import dataclass
@@ -126,6 +129,9 @@ def yield_stress(points: Sequence[SteadyPoint]) -> YieldStress:
     if abs(fit.eta0) <= PLATEAU_SIGMA * fit.eta0_err:   # no slope resolved: the plateau
         tau, err = plateau_mean(use)
         return YieldStress(tau, err, "plateau", rates, fit.eta0, fit)
+    if fit.eta0 < 0.0:   # the stress falls with the rate: no Bingham line to extrapolate
+        low = use[0]     # (sorted by rate) the low-Mason end, the plateau's lower bound
+        return YieldStress(low.tau, low.err, "thinning", rates, fit.eta0, fit)
     if fit.exact:
         status = "two rates"
     else:

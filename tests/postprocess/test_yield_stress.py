@@ -105,3 +105,17 @@ def test_flat_rates_give_the_plateau_mean_not_the_intercept():
     sloped = [SteadyPoint(7000.0, 1000.0, 10.0, 2.5, "steady"),
               SteadyPoint(14000.0, 1400.0, 10.0, 2.5, "steady")]
     assert yield_stress(sloped).status == "two rates"
+
+
+def test_stress_falling_with_the_rate_is_thinning_at_the_lowest_rate():
+    """A resolved negative slope: no intercept (it would lie above every measured stress);
+    tau_y is the lowest rate's stress with its error, status thinning. Unresolved: plateau."""
+    falling = [SteadyPoint(14000.0, 1150.0, 140.0, 2.8, "steady"),
+               SteadyPoint(7000.0, 2530.0, 70.0, 2.6, "steady")]
+    y = yield_stress(falling)
+    assert y.status == "thinning" and y.rates == 2 and y.eta_pl < 0
+    assert y.tau_y == 2530.0 and y.err == 70.0
+    assert y.fit.tau0 > 2530.0                     # what the extrapolation would have said
+    flat = [SteadyPoint(7000.0, 1000.0, 40.0, 2.5, "steady"),
+            SteadyPoint(14000.0, 980.0, 40.0, 2.5, "steady")]
+    assert yield_stress(flat).status == "plateau"
