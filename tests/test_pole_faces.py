@@ -236,6 +236,9 @@ BAD = [
     ("zlo 0 zhi 1e-4 mu_w abc", "keyword 'pole_faces mu_w' expects a finite number, got 'abc'"),
     ("zlo 0 zhi 1e-4 mu 5", "pole_faces needs 'zlo Z0 zhi Z1 mu_w MU' (or none)"),
     ("bottom 0 top 1e-4 mu_w 5", "pole_faces needs 'zlo Z0 zhi Z1 mu_w MU' (or none)"),
+    # the short form of the text: named, not "missing its value"
+    ("-4e-6 4e-6", "pole_faces needs 'zlo Z0 zhi Z1 mu_w MU' (or none), got '-4e-6 4e-6'"),
+    ("zlo 0 zhi 1e-4", "pole_faces needs 'zlo Z0 zhi Z1 mu_w MU' (or none), got 'zlo 0 zhi 1e-4'"),
     ("zlo 0 zhi 1e-4 mu_w 50 far_field slab zlo 0 zhi 1e-4 mode local",
      "pole_faces with far_field slab needs ideal faces (mu_w inf), got mu_w 50"),
     ("zlo 0 zhi 1e-4 mu_w inf far_field slab zlo 0 zhi 1e-4 mode local applied B",
