@@ -1,5 +1,6 @@
 #include "mr_halo.h"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdio>
 
@@ -21,6 +22,17 @@ struct Bins {
       b[d] = b[d] < 0 ? 0 : (b[d] >= n[d] ? n[d] - 1 : b[d]);
     }
     return (b[2] * n[1] + b[1]) * n[0] + b[0];
+  }
+  // a lower bound on the distance along d from coordinate c to any entry of bin k: the bin's
+  // nominal extent widened by a margin of 1e-6 of a bin (of() rounds at the edges); 0 for
+  // the edge bins, which also take the clamped entries
+  double gap(int d, int k, double c) const
+  {
+    if (inv[d] <= 0.0) return 0.0;
+    const double w = 1.0 / inv[d], m = 1e-6 * w;
+    const double a = k > 0 ? lo[d] + k * w - m : -HUGE_VAL;
+    const double e = k < n[d] - 1 ? lo[d] + (k + 1) * w + m : HUGE_VAL;
+    return c < a ? a - c : (c > e ? c - e : 0.0);
   }
 };
 }  // namespace
@@ -132,6 +144,8 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
   pack(h);
 
   const double *xs = &xs_[0];
+  double rmax = 0.0;  // the largest record radius: no partner of i lies beyond reach_i
+  for (int e = 0; e < nh; ++e) rmax = table_[e].R > rmax ? table_[e].R : rmax;
   hfirst_.assign(nlocal + 1, 0);
   hlist_.clear();
   for (int i = 0; i < nlocal; ++i) {
@@ -140,12 +154,21 @@ void Halo::build(MPI_Comm world, const HaloGrid &grid, const std::vector<HaloRec
     if (gi >= 0) {
       int b[3];
       bins.of(x[i], b);
+      // the stencil's bins (and x-runs of bins) wholly beyond reach_i are skipped: they hold
+      // no partner, and the partners found keep their order (bit-identical lists)
+      const double reach_i = reach_per_sigma * (radius[i] + rmax) + skin;
       for (int z = b[2] - 2; z <= b[2] + 2; ++z)
         for (int y = b[1] - 2; y <= b[1] + 2; ++y) {
           if (z < 0 || z >= nbin[2] || y < 0 || y >= nbin[1]) continue;
+          const double gz = bins.gap(2, z, x[i][2]), gy = bins.gap(1, y, x[i][1]);
+          const double rem2 = reach_i * reach_i - gz * gz - gy * gy;
+          if (rem2 < 0.0) continue;
           const int row = (z * nbin[1] + y) * nbin[0];
-          const int x0 = b[0] - 2 < 0 ? 0 : b[0] - 2;
-          const int x1 = b[0] + 2 >= nbin[0] ? nbin[0] - 1 : b[0] + 2;
+          int x0 = b[0] - 2 < 0 ? 0 : b[0] - 2;
+          int x1 = b[0] + 2 >= nbin[0] ? nbin[0] - 1 : b[0] + 2;
+          const double rem = std::sqrt(rem2);
+          while (x0 < b[0] && bins.gap(0, x0, x[i][0]) > rem) ++x0;
+          while (x1 > b[0] && bins.gap(0, x1, x[i][0]) > rem) --x1;
           for (int k = start[row + x0]; k < start[row + x1 + 1]; ++k) {
             const double *xj = xs + 4 * k;
             const double dx = x[i][0] - xj[0], dy = x[i][1] - xj[1], dz = x[i][2] - xj[2];
