@@ -119,6 +119,8 @@ class PairMRDipole : public Pair {
   void prepare_near_field();
   void add_near_field(int i, int n);
   void flush_near_field(int t = -1);
+  bool near_table_correction(int i, int j, double r, const double *H, const double *e,
+                             MR::PairCoefficients &c) const;
   void add_near_pair(int i, int j, const double *F, const double *del, int nlocal,
                      bool i_later);
   bool evaluation_due() const;

@@ -346,31 +346,8 @@ void PairMRDipole::add_near_field(int i, int n)
     }
     const double s = i_first ? -1.0 / r : 1.0 / r;  // e = (x_2 - x_1) / r; F2 on sphere 2
     const double e[3] = {s * del[0], s * del[1], s * del[2]};
-    // w [F_table - F_model], F_model the isolated pair's point dipoles in H
-    const double g = (r - 2.0 * near_R_) / near_R_;
-    const double w = MR::near_field_taper(g, set_.near_range);
-    if (w == 0.0) continue;
-    const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
-    MR::PairCoefficients c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
-    // the model at the table's clamped gap too: contact and overlap get the correction of
-    // the smallest gap, bounded (as two_sphere's)
-    const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
-    MR::PairCoefficients m;
-    if (!near_mutual_) {  // mode external: the moments |m_k| / |H| H
-      m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
-    } else {  // mode local: the two mutually induced dipoles of the fixes' curve in H
-      const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
-      const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
-      const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
-      if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
-        char msg[256];
-        snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of the pair "
-                 "at gap %g R in the field %g A/m along, %g across did not converge (a "
-                 "defect: please report it)", STYLE, g, hp, ht);
-        error->one(FLERR, msg);
-      }
-    }
-    c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
+    MR::PairCoefficients c;
+    if (!near_table_correction(i, j, r, H, e, c)) continue;
     double F[3];
     MR::two_sphere_force(c.Fa, c.Ft, c.X, e, H, F);
     if (i_first) F[0] = -F[0], F[1] = -F[1], F[2] = -F[2];  // the force on i
@@ -434,9 +411,6 @@ double PairMRDipole::near_face_force(int i, double s, double n_z) const
       near_idx_[i] < 0)
     return 0.0;
   const double R = near_R_, d = 2.0 * s;
-  const double g = (d - 2.0 * R) / R;
-  const double w = MR::near_field_taper(g, set_.near_range);
-  if (w == 0.0) return 0.0;
   double Hn = near_H_[3 * i + 2];
   if (near_mutual_) {  // less the image's field at i: m_img,z = m_z on the normal, 2 m_z pre
     const double reval = d > 2.0 * R ? d : 2.0 * R;
@@ -444,18 +418,44 @@ double PairMRDipole::near_face_force(int i, double s, double n_z) const
   }
   const double H = std::fabs(Hn);
   if (!(H > 0.0)) return 0.0;
-  const MR::PairCoefficients c = near_fe_.coefficients(R, g, H);
-  const double dm = std::max(d, (2.0 + near_fe_.min_gap()) * R);
+  const double Hv[3] = {0.0, 0.0, H}, e[3] = {0.0, 0.0, 1.0};  // along the pair's line
+  MR::PairCoefficients c;
+  if (!near_table_correction(i, i, d, Hv, e, c)) return 0.0;
+  // F on the sphere (sphere 2 of the pair, e from the image to it: n) = w (Fa - Fa_model) Hn^2
+  return c.Fa * H * H * n_z;
+}
+
+// near_field table's correction of the equal pair i, j (j = i: a sphere and its pole-face
+// image) at centre distance r in the pair's field H, e the unit vector along the line of
+// centres: w [F_table - F_model], F_model the isolated pair's point dipoles in H (mode
+// external: the moments |m_k| / |H| H; mode local: the two mutually induced dipoles of the
+// fixes' curve), taken at the table's clamped gap too (contact and overlap get the
+// correction of the smallest gap, bounded, as two_sphere's). false beyond near_range.
+bool PairMRDipole::near_table_correction(int i, int j, double r, const double *H,
+                                         const double *e, MR::PairCoefficients &c) const
+{
+  const double g = (r - 2.0 * near_R_) / near_R_;
+  const double w = MR::near_field_taper(g, set_.near_range);
+  if (w == 0.0) return false;
+  const double H2 = H[0] * H[0] + H[1] * H[1] + H[2] * H[2];
+  c = near_fe_.coefficients(near_R_, g, std::sqrt(H2));
+  const double dm = std::max(r, (2.0 + near_fe_.min_gap()) * near_R_);
   MR::PairCoefficients m;
   if (!near_mutual_) {
-    m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[i], dm, false);
-  } else if (!MR::mutual_pair_coefficients(near_curve_, R, dm, H, 0.0, &m, near_hin_[i])) {
-    char msg[256];
-    snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of a sphere and "
-             "its pole-face image at gap %g R in the normal field %g A/m did not converge (a "
-             "defect: please report it)", STYLE, g, H);
-    error->one(FLERR, msg);
+    m = MR::point_dipole_pair(near_alpha_[i], near_alpha_[j], dm, false);
+  } else {
+    const double hp = H[0] * e[0] + H[1] * e[1] + H[2] * e[2];
+    const double ht = std::sqrt(std::max(H2 - hp * hp, 0.0));
+    const double h0 = 0.5 * (near_hin_[i] + near_hin_[j]);  // the pair's own: a start
+    if (!MR::mutual_pair_coefficients(near_curve_, near_R_, dm, std::fabs(hp), ht, &m, h0)) {
+      char msg[256];
+      snprintf(msg, sizeof(msg), "%s: near_field table: the mutual point dipoles of %s at "
+               "gap %g R in the field %g A/m along, %g across did not converge (a defect: "
+               "please report it)", STYLE, i == j ? "a sphere and its pole-face image" :
+               "the pair", g, hp, ht);
+      error->one(FLERR, msg);
+    }
   }
-  // F on the sphere (sphere 2 of the pair, e from the image to it: n) = w (Fa - Fa_model) Hn^2
-  return w * (c.Fa - m.Fa) * H * H * n_z;
+  c.Fa = w * (c.Fa - m.Fa), c.Ft = w * (c.Ft - m.Ft), c.X = w * (c.X - m.X);
+  return true;
 }
