@@ -33,6 +33,7 @@ namespace {
 const char *const PREVIOUS_PROPERTY = "mr_moment_previous";
 const char *const STYLE = "Fix mr/magnetize";
 const char *const FIELD[3] = {"field (x)", "field (y)", "field (z)"};
+const char *const H_RECORD[3] = {"H_x", "H_y", "H_z"};  // the restart record's solved field
 }
 
 FixMRMagnetize::FixMRMagnetize(LAMMPS *lmp, int narg, char **arg)
@@ -480,7 +481,7 @@ void FixMRMagnetize::write_restart(FILE *fp)
   MR::Record s;
   s.add("at_step", (double)update->ntimestep), s.add("moments_step", (double)st_.moments_step);
   s.add("solved_step", (double)solved_step_), s.add("prev_step", (double)prev_step_);
-  s.add("H_x", Hlast_[0]), s.add("H_y", Hlast_[1]), s.add("H_z", Hlast_[2]);
+  for (int k = 0; k < 3; ++k) s.add(H_RECORD[k], Hlast_[k]);
   set_.write(lmp, fp, s);
 }
 
@@ -495,5 +496,5 @@ void FixMRMagnetize::restart(char *buf)
   from_restart_.moments_step = (bigint)r.get("moments_step", -1.0);
   from_restart_.solved_step = (bigint)r.get("solved_step", -1.0);
   from_restart_.prev_step = (bigint)r.get("prev_step", -1.0);
-  for (int k = 0; k < 3; ++k) from_restart_.H[k] = r.get(k ? (k == 1 ? "H_y" : "H_z") : "H_x", 0.0);
+  for (int k = 0; k < 3; ++k) from_restart_.H[k] = r.get(H_RECORD[k], 0.0);
 }

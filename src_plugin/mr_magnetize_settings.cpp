@@ -146,14 +146,14 @@ int MagnetizeSettings::parse_pole_faces(LAMMPS *lmp, const char *style, int narg
     faces.on = false;
     return 2;
   }
-  const char *w[6];
-  std::string got;  // the words there are, for the error (a short form like 'Z0 Z1' included)
-  for (int k = 0; k < 6 && iarg + 1 + k < narg; ++k) got += (k ? " " : "") + std::string(arg[iarg + 1 + k]);
-  if (iarg + 6 >= narg || strcmp(arg[iarg + 1], "zlo") != 0 || strcmp(arg[iarg + 3], "zhi") != 0 ||
-      strcmp(arg[iarg + 5], "mu_w") != 0)
+  char *const *w = arg + iarg + 1;  // zlo Z0 zhi Z1 mu_w MU
+  if (iarg + 6 >= narg || strcmp(w[0], "zlo") != 0 || strcmp(w[2], "zhi") != 0 ||
+      strcmp(w[4], "mu_w") != 0) {
+    std::string got;  // the words there are (a short form like 'Z0 Z1' included)
+    for (int k = 0; k < 6 && iarg + 1 + k < narg; ++k) got += (k ? " " : "") + std::string(w[k]);
     MR_FAIL(lmp, "%s: pole_faces needs 'zlo Z0 zhi Z1 mu_w MU' (or none), got '%s'", style,
             got.c_str());
-  for (int k = 0; k < 6; ++k) w[k] = arg[iarg + 1 + k];
+  }
   faces.zlo = parse_number(lmp, style, "pole_faces zlo", w[1]);
   faces.zhi = parse_number(lmp, style, "pole_faces zhi", w[3]);
   if (!(faces.zhi > faces.zlo))
